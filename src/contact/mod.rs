@@ -1,0 +1,1 @@
+//! Time-domain contact (issue 5).

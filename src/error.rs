@@ -1,0 +1,33 @@
+//! The top-level error: one variant per pipeline stage, each carrying the stage's own enum.
+//!
+//! Exit codes (documented in the README): `0` success, `1` the simulation failed (a numerical
+//! failure such as a solver that did not converge), `2` bad input (anything a user typed or a
+//! file contains), `130` interrupted.
+
+/// Every error `rolltyre` reports.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    ModalBase(#[from] crate::modal_base::ModalBaseError),
+    #[error(transparent)]
+    Rotation(#[from] crate::rotation::RotationError),
+    #[error(transparent)]
+    Road(#[from] crate::road::RoadError),
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
+    /// A command-line argument that could not be understood.
+    #[error("{0}")]
+    Usage(String),
+}
+
+impl Error {
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Rotation(e) if e.is_numerical() => 1,
+            Error::ModalBase(e) if e.is_numerical() => 1,
+            Error::Output(crate::output::OutputError::Io { .. }) => 1,
+            _ => 2,
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Frequency domain: receptance, dispersion, Green's functions (issue 3).

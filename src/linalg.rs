@@ -1,0 +1,103 @@
+//! Thin wrappers over faer for the few dense factorisations the pipeline needs.
+//!
+//! Contract violations (mismatched shapes) are `#[track_caller]` asserts; numerical failure
+//! (a mass matrix that is not positive definite, an eigen-solver that does not converge) is a
+//! [`LinalgError`].
+
+use faer::{Mat, MatRef, Side};
+
+/// Numerical failure of a factorisation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinalgError {
+    #[error("the mass matrix is not positive definite (Cholesky failed)")]
+    MassNotPositiveDefinite,
+    #[error("the eigen-solver did not converge ({what})")]
+    EigenNoConvergence { what: &'static str },
+}
+
+/// Generalised symmetric eigenproblem `K φ = λ M φ` with `M` symmetric positive definite.
+///
+/// Returns the eigenvalues in non-decreasing order and the M-orthonormal eigenvectors
+/// (`Φᵀ M Φ = I`) as columns. Only the lower triangles are read. Method: `M = L Lᵀ`,
+/// `C = L⁻¹ K L⁻ᵀ`, `C = Q Λ Qᵀ`, `Φ = L⁻ᵀ Q`.
+#[track_caller]
+pub fn generalized_symmetric_eigen(
+    k: MatRef<'_, f64>,
+    m: MatRef<'_, f64>,
+) -> Result<(Vec<f64>, Mat<f64>), LinalgError> {
+    let n = k.nrows();
+    assert!(k.ncols() == n && m.nrows() == n && m.ncols() == n, "K and M must be n × n");
+    let llt = m.llt(Side::Lower).map_err(|_| LinalgError::MassNotPositiveDefinite)?;
+    let l = llt.L().to_owned();
+    // C = L⁻¹ K L⁻ᵀ: solve L X = K, then L Cᵀ = Xᵀ.
+    let mut x = k.to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        l.as_ref(),
+        x.as_mut(),
+        faer::Par::Seq,
+    );
+    let mut c = x.transpose().to_owned();
+    faer::linalg::triangular_solve::solve_lower_triangular_in_place(
+        l.as_ref(),
+        c.as_mut(),
+        faer::Par::Seq,
+    );
+    // Symmetrise against round-off before the symmetric solver.
+    let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
+    let evd = c
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|_| LinalgError::EigenNoConvergence { what: "symmetric" })?;
+    let vals: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
+    // Φ = L⁻ᵀ Q.
+    let mut phi = evd.U().to_owned();
+    faer::linalg::triangular_solve::solve_upper_triangular_in_place(
+        l.transpose(),
+        phi.as_mut(),
+        faer::Par::Seq,
+    );
+    Ok((vals, phi))
+}
+
+/// Frobenius norm.
+pub fn frobenius(a: MatRef<'_, f64>) -> f64 {
+    let mut s = 0.0;
+    for j in 0..a.ncols() {
+        for i in 0..a.nrows() {
+            s += a[(i, j)] * a[(i, j)];
+        }
+    }
+    s.sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn generalized_eigen_matches_two_dof_closed_form() {
+        // Two masses m1, m2 on springs k1 (to ground) and k2 (between): closed-form ω².
+        let (m1, m2, k1, k2) = (2.0, 1.0, 300.0, 100.0);
+        let k = Mat::from_fn(2, 2, |i, j| [[k1 + k2, -k2], [-k2, k2]][i][j]);
+        let m = Mat::from_fn(2, 2, |i, j| [[m1, 0.0], [0.0, m2]][i][j]);
+        let (vals, phi) = generalized_symmetric_eigen(k.as_ref(), m.as_ref()).unwrap();
+        // det(K − λM) = 0: m1 m2 λ² − (m1 k2 + m2 (k1 + k2)) λ + k1 k2 = 0.
+        let (a, b, c) = (m1 * m2, -(m1 * k2 + m2 * (k1 + k2)), k1 * k2);
+        let disc = (b * b - 4.0 * a * c).sqrt();
+        let expected = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)];
+        for i in 0..2 {
+            assert!(
+                (vals[i] - expected[i]).abs() < 1e-12 * expected[1],
+                "λ{i}: got {}, expected {}",
+                vals[i],
+                expected[i]
+            );
+        }
+        let ptmp = phi.transpose() * &m * &phi;
+        for i in 0..2 {
+            for j in 0..2 {
+                let e = if i == j { 1.0 } else { 0.0 };
+                assert!((ptmp[(i, j)] - e).abs() < 1e-12, "ΦᵀMΦ[{i},{j}] = {}", ptmp[(i, j)]);
+            }
+        }
+    }
+}

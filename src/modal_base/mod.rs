@@ -1,0 +1,360 @@
+//! Modal bases: what every source of modes provides (DESIGN.md §3).
+//!
+//! A [`ModalBase`] holds the *deformed, non-rotating* tyre's geometry in the model frame e1,
+//! a DOF map, the circumferential lines with each node's material angle θ, `m`
+//! mass-normalised modes `Φ` (`ΦᵀMΦ = I`) with their angular frequencies `ω_k`
+//! (`V = diag(ω_k²)`), the sparse mass matrix `M`, tread-surface contact candidates with
+//! outward normals, and — where the source knows them — the rim reactions per mode `R`
+//! (6 × m, DESIGN.md §8).
+//!
+//! Sources: [`ring_analytic`] (radial-only modes of paper Sec. 4.1), [`ring_fe`] (the paper's
+//! 200-element FE ring, free or on an elastic foundation). The on-disk format is [`format`]:
+//! an NPZ archive that numpy reads without this project.
+
+mod classify;
+pub mod format;
+mod model_file;
+mod npz;
+pub mod ring_analytic;
+pub mod ring_fe;
+mod sparse;
+
+pub use classify::{classify_all, classify_mode, line_spectrum, ModeClass, ModeType};
+pub use model_file::{foundation_ring_damping, load_model, load_model_file, BUILTIN_MODELS};
+pub use sparse::CsrMatrix;
+
+use faer::Mat;
+use std::path::PathBuf;
+
+/// Errors of the modal-base stage.
+#[derive(Debug, thiserror::Error)]
+pub enum ModalBaseError {
+    #[error("unknown model '{name}': expected one of {allowed}, a .toml model file or a saved .npz modal base")]
+    UnknownModel { name: String, allowed: String },
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    ModelFile { path: PathBuf, message: String },
+    #[error("{path}: field '{field}': {message}")]
+    ModelField { path: PathBuf, field: String, message: String },
+    #[error("{path}: not a rolltyre modal base: {message}")]
+    Format { path: PathBuf, message: String },
+    #[error("modal base '{name}': {message}")]
+    Invalid { name: String, message: String },
+    #[error("modal base '{name}': mode {mode} is not mass-normalised: φᵀMφ = {value:.9} (expected 1 within {tol:e})")]
+    NotMassNormalised { name: String, mode: usize, value: f64, tol: f64 },
+    #[error("eigen-solve of the {what} failed: {source}")]
+    Eigen { what: String, source: crate::linalg::LinalgError },
+}
+
+impl ModalBaseError {
+    /// True for numerical failures (exit code 1), false for bad input (exit code 2).
+    pub fn is_numerical(&self) -> bool {
+        matches!(self, ModalBaseError::Eigen { .. })
+    }
+}
+
+/// What a degree of freedom measures, in the model frame e1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DofKind {
+    /// Displacement along x (forward).
+    Ux,
+    /// Displacement along y (up).
+    Uy,
+    /// Displacement along z (axle, right).
+    Uz,
+    /// Rotation about x.
+    Rx,
+    /// Rotation about y.
+    Ry,
+    /// Rotation about z.
+    Rz,
+    /// Radial displacement as one scalar field (paper Sec. 4.1 analytic modes): outward along
+    /// the node's in-plane radius. Not a Cartesian component, so `Ĵ` does not act on it.
+    Radial,
+}
+
+impl DofKind {
+    /// Integer code used by the on-disk format.
+    pub fn code(self) -> i64 {
+        match self {
+            DofKind::Ux => 0,
+            DofKind::Uy => 1,
+            DofKind::Uz => 2,
+            DofKind::Rx => 3,
+            DofKind::Ry => 4,
+            DofKind::Rz => 5,
+            DofKind::Radial => 6,
+        }
+    }
+    /// Inverse of [`DofKind::code`].
+    pub fn from_code(code: i64) -> Option<DofKind> {
+        Some(match code {
+            0 => DofKind::Ux,
+            1 => DofKind::Uy,
+            2 => DofKind::Uz,
+            3 => DofKind::Rx,
+            4 => DofKind::Ry,
+            5 => DofKind::Rz,
+            6 => DofKind::Radial,
+            _ => return None,
+        })
+    }
+    /// All kinds, in code order.
+    pub const ALL: [DofKind; 7] =
+        [DofKind::Ux, DofKind::Uy, DofKind::Uz, DofKind::Rx, DofKind::Ry, DofKind::Rz, DofKind::Radial];
+}
+
+/// One degree of freedom: a node and what it measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dof {
+    pub node: usize,
+    pub kind: DofKind,
+}
+
+/// A circumferential line: nodes in order of increasing material angle θ ∈ [0, 2π), closing
+/// on itself. For a mesh made by revolving a cross-section, one line per section node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CircLine {
+    pub nodes: Vec<usize>,
+    /// Material angle of each node in the undeformed revolve, rad, strictly increasing.
+    pub theta_rad: Vec<f64>,
+}
+
+/// A tread-surface node that may touch the road, with its outward unit normal (e1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactCandidate {
+    pub node: usize,
+    pub normal: [f64; 3],
+}
+
+/// Modal damping of the rolling model (enters `D_mod`, DESIGN.md §4).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Damping {
+    /// No damping.
+    None,
+    /// The same modal damping ratio ζ for every mode: `D_kk = 2 ζ ω_k`.
+    Modal { ratio: f64 },
+    /// Rayleigh damping `C = α M + β K`: `D_kk = α + β ω_k²` (α in 1/s, β in s).
+    Rayleigh { alpha_per_s: f64, beta_s: f64 },
+}
+
+impl Damping {
+    /// Diagonal of `D_mod` for the given angular frequencies (rad/s), 1/s.
+    pub fn diagonal(&self, omega_rad_per_s: &[f64]) -> Vec<f64> {
+        omega_rad_per_s
+            .iter()
+            .map(|&w| match *self {
+                Damping::None => 0.0,
+                Damping::Modal { ratio } => 2.0 * ratio * w,
+                Damping::Rayleigh { alpha_per_s, beta_s } => alpha_per_s + beta_s * w * w,
+            })
+            .collect()
+    }
+
+    /// Parse the command-line form: `none`, `modal:ZETA`, `rayleigh:ALPHA[,BETA]`.
+    pub fn parse_cli(s: &str) -> Result<Damping, String> {
+        let bad = || {
+            format!("--damping '{s}': expected none, modal:ZETA or rayleigh:ALPHA_PER_S[,BETA_S]")
+        };
+        let num = |t: &str| -> Result<f64, String> {
+            let v: f64 = t.trim().parse().map_err(|_| bad())?;
+            if !v.is_finite() || v < 0.0 {
+                return Err(format!("--damping '{s}': '{t}' must be a finite number ≥ 0"));
+            }
+            Ok(v)
+        };
+        if s == "none" {
+            return Ok(Damping::None);
+        }
+        let (kind, rest) = s.split_once(':').ok_or_else(bad)?;
+        match kind {
+            "modal" => Ok(Damping::Modal { ratio: num(rest)? }),
+            "rayleigh" => {
+                let mut it = rest.split(',');
+                let alpha = num(it.next().ok_or_else(bad)?)?;
+                let beta = match it.next() {
+                    Some(t) => num(t)?,
+                    None => 0.0,
+                };
+                if it.next().is_some() {
+                    return Err(bad());
+                }
+                Ok(Damping::Rayleigh { alpha_per_s: alpha, beta_s: beta })
+            }
+            _ => Err(bad()),
+        }
+    }
+}
+
+/// The modal base of the deformed, non-rotating tyre.
+#[derive(Debug, Clone)]
+pub struct ModalBase {
+    /// Short name (`ring-fe-foundation`, a file stem, …).
+    pub name: String,
+    /// One line a person can read: source, parameters, mesh.
+    pub description: String,
+    /// Node coordinates in e1, m: the statically deformed geometry.
+    pub nodes: Vec<[f64; 3]>,
+    /// Node coordinates of the undeformed revolve, m (equal to `nodes` for an unloaded ring).
+    pub nodes_undeformed: Vec<[f64; 3]>,
+    /// Degrees of freedom, the rows of `phi`.
+    pub dofs: Vec<Dof>,
+    /// Circumferential lines (streamlines of steady rolling).
+    pub lines: Vec<CircLine>,
+    /// Natural angular frequencies ω_k of the non-rotating tyre, rad/s, non-decreasing.
+    pub omega_rad_per_s: Vec<f64>,
+    /// Mass-normalised mode shapes, ndof × m.
+    pub phi: Mat<f64>,
+    /// Mass matrix over `dofs`, ndof × ndof.
+    pub mass: CsrMatrix,
+    /// Stiffness matrix over `dofs`, where the source has it (residual flexibility).
+    pub stiffness: Option<CsrMatrix>,
+    /// Tread-surface contact candidates.
+    pub contact: Vec<ContactCandidate>,
+    /// Rim reactions per unit modal coordinate, 6 × m: force (N) and moment about the hub
+    /// centre (N·m) that the tyre exerts on the rim, e1 components `[fx, fy, fz, mx, my, mz]`.
+    pub rim_reaction: Option<Mat<f64>>,
+    /// Rolling radius, m (v = |Ω| r).
+    pub rolling_radius_m: f64,
+    /// Default damping that comes with the model.
+    pub damping: Damping,
+}
+
+impl ModalBase {
+    /// Number of kept modes m.
+    pub fn n_modes(&self) -> usize {
+        self.phi.ncols()
+    }
+
+    /// Number of degrees of freedom.
+    pub fn n_dofs(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// Row of `phi` for (node, kind), if that DOF exists. Linear scan over the node's DOFs
+    /// through a per-call map is avoided by [`ModalBase::dof_map`] for bulk use.
+    pub fn dof_index(&self, node: usize, kind: DofKind) -> Option<usize> {
+        self.dofs.iter().position(|d| d.node == node && d.kind == kind)
+    }
+
+    /// Per node, the row of each DOF kind (indexed by [`DofKind::code`]).
+    pub fn dof_map(&self) -> Vec<[Option<usize>; 7]> {
+        let mut map = vec![[None; 7]; self.nodes.len()];
+        for (row, d) in self.dofs.iter().enumerate() {
+            map[d.node][d.kind.code() as usize] = Some(row);
+        }
+        map
+    }
+
+    /// Check shapes, finiteness, line ordering and mass normalisation (ΦᵀMΦ = I within `tol`).
+    pub fn validate(&self, tol: f64) -> Result<(), ModalBaseError> {
+        let bad = |message: String| ModalBaseError::Invalid { name: self.name.clone(), message };
+        let (ndof, m) = (self.dofs.len(), self.phi.ncols());
+        if self.phi.nrows() != ndof {
+            return Err(bad(format!("phi has {} rows but there are {ndof} DOFs", self.phi.nrows())));
+        }
+        if self.omega_rad_per_s.len() != m {
+            return Err(bad(format!("{} frequencies for {m} modes", self.omega_rad_per_s.len())));
+        }
+        if m == 0 {
+            return Err(bad("no modes".into()));
+        }
+        if self.mass.nrows != ndof || self.mass.ncols != ndof {
+            return Err(bad(format!(
+                "mass matrix is {}×{}, expected {ndof}×{ndof}",
+                self.mass.nrows, self.mass.ncols
+            )));
+        }
+        if self.nodes_undeformed.len() != self.nodes.len() {
+            return Err(bad("nodes and nodes_undeformed differ in length".into()));
+        }
+        if !(self.rolling_radius_m.is_finite() && self.rolling_radius_m > 0.0) {
+            return Err(bad(format!("rolling radius {} m must be > 0", self.rolling_radius_m)));
+        }
+        for (k, &w) in self.omega_rad_per_s.iter().enumerate() {
+            if !w.is_finite() || w < 0.0 {
+                return Err(bad(format!("mode {k}: frequency {w} rad/s is not finite and ≥ 0")));
+            }
+        }
+        for d in &self.dofs {
+            if d.node >= self.nodes.len() {
+                return Err(bad(format!("DOF on node {} but there are {} nodes", d.node, self.nodes.len())));
+            }
+        }
+        for (li, line) in self.lines.iter().enumerate() {
+            if line.nodes.len() != line.theta_rad.len() || line.nodes.len() < 3 {
+                return Err(bad(format!("line {li}: needs ≥ 3 nodes, one angle each")));
+            }
+            if line.nodes.iter().any(|&n| n >= self.nodes.len()) {
+                return Err(bad(format!("line {li}: node index out of range")));
+            }
+            let th = &line.theta_rad;
+            let ok = th.iter().all(|t| t.is_finite() && *t >= 0.0 && *t < crate::units::TWO_PI)
+                && th.windows(2).all(|w| w[1] > w[0]);
+            if !ok {
+                return Err(bad(format!("line {li}: angles must increase strictly within [0, 2π)")));
+            }
+        }
+        for c in &self.contact {
+            if c.node >= self.nodes.len() {
+                return Err(bad(format!("contact candidate on node {} out of range", c.node)));
+            }
+        }
+        if let Some(r) = &self.rim_reaction {
+            if r.nrows() != 6 || r.ncols() != m {
+                return Err(bad(format!("rim reaction is {}×{}, expected 6×{m}", r.nrows(), r.ncols())));
+            }
+        }
+        for j in 0..m {
+            for i in 0..ndof {
+                if !self.phi[(i, j)].is_finite() {
+                    return Err(bad(format!("mode {j}: non-finite shape value at DOF {i}")));
+                }
+            }
+        }
+        // Mass normalisation, mode by mode, and orthogonality.
+        let mphi = self.mass.mul_mat(self.phi.as_ref());
+        for j in 0..m {
+            let mut d = 0.0;
+            for i in 0..ndof {
+                d += self.phi[(i, j)] * mphi[(i, j)];
+            }
+            if !((d - 1.0).abs() <= tol) {
+                return Err(ModalBaseError::NotMassNormalised {
+                    name: self.name.clone(),
+                    mode: j,
+                    value: d,
+                    tol,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Sum over all DOFs of ΦᵀMΦ off-diagonal magnitude: the worst |φ_iᵀ M φ_j| for i ≠ j.
+    pub fn worst_orthogonality(&self) -> f64 {
+        let mphi = self.mass.mul_mat(self.phi.as_ref());
+        let g = self.phi.transpose() * &mphi;
+        let mut worst = 0.0f64;
+        for i in 0..g.nrows() {
+            for j in 0..g.ncols() {
+                if i != j {
+                    worst = worst.max(g[(i, j)].abs());
+                }
+            }
+        }
+        worst
+    }
+
+    /// Total mass from the mass matrix and the rigid translation along `axis` (0 = x, 1 = y):
+    /// `Tᵀ M T` with `T` the unit translation (only Cartesian displacement DOFs contribute).
+    pub fn translational_mass_kg(&self, axis: usize) -> f64 {
+        let kind = [DofKind::Ux, DofKind::Uy, DofKind::Uz][axis];
+        let t: Vec<f64> = self.dofs.iter().map(|d| if d.kind == kind { 1.0 } else { 0.0 }).collect();
+        let mt = self.mass.mul_vec(&t);
+        t.iter().zip(&mt).map(|(a, b)| a * b).sum()
+    }
+}

@@ -1,0 +1,155 @@
+//! P₁ = ΦᵀMGΦ and S₂ = −(GΦ)ᵀM(GΦ), once per modal base (DESIGN.md §4).
+
+use super::derivative::{derivative_matrix, DerivativeMethod};
+use super::RotationError;
+use crate::linalg::frobenius;
+use crate::modal_base::{DofKind, ModalBase};
+use faer::Mat;
+
+/// Which Eulerian derivative the rotating model uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Formulation {
+    /// `G = ∂/∂θ` of fixed-frame Cartesian components: inertially consistent (the ALE
+    /// rolling-tyre formulations agree). Default.
+    #[default]
+    Inertial,
+    /// The paper's `G_paper = Ĵ + ∂/∂θ` (Eqs. 23–24): drops Coriolis and centrifugal terms.
+    Paper,
+}
+
+impl Formulation {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Formulation::Inertial => "inertial",
+            Formulation::Paper => "paper",
+        }
+    }
+}
+
+/// How far the discrete operators are from their exact symmetries.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct OperatorDiagnostics {
+    /// ‖sym(ΦᵀMGΦ)‖_F / ‖ΦᵀMGΦ‖_F before skew-symmetrisation (0 for an exact discretisation).
+    pub p1_skew_defect: f64,
+    /// ‖ΦᵀMG²Φ − (−(GΦ)ᵀM(GΦ))‖_F / ‖S₂‖_F: how far the two forms of S₂ are apart.
+    pub s2_forms_gap: f64,
+    /// ‖S₂ − S₂ᵀ‖_F / ‖S₂‖_F of the form used (round-off).
+    pub s2_asymmetry: f64,
+    /// Largest eigenvalue of S₂ relative to its spectral scale (≤ 0 up to round-off).
+    pub s2_max_eigenvalue_rel: f64,
+}
+
+/// The speed-independent rotation operators of a modal base.
+#[derive(Debug, Clone)]
+pub struct RotationOperators {
+    pub formulation: Formulation,
+    /// Gyroscopic operator P₁ (m × m, skew), so that P(Ω) = Ω P₁.
+    pub P1: Mat<f64>,
+    /// Rotational stiffness operator S₂ (m × m, symmetric, ≤ 0), so that S(Ω) = Ω² S₂.
+    pub S2: Mat<f64>,
+    /// G Φ (ndof × m): the shapes' circumferential derivatives (plus Ĵ for `Paper`).
+    pub G_phi: Mat<f64>,
+    pub diagnostics: OperatorDiagnostics,
+}
+
+/// Apply G (per line, per DOF kind) to the columns of `x` (ndof × m).
+pub fn apply_g(
+    base: &ModalBase,
+    x: &Mat<f64>,
+    formulation: Formulation,
+    derivs: &[Mat<f64>],
+) -> Mat<f64> {
+    let map = base.dof_map();
+    let (nd, m) = (x.nrows(), x.ncols());
+    let mut out = Mat::<f64>::zeros(nd, m);
+    for (li, line) in base.lines.iter().enumerate() {
+        let d = &derivs[li];
+        let nl = line.nodes.len();
+        for kind in DofKind::ALL {
+            let rows: Vec<Option<usize>> = line.nodes.iter().map(|&n| map[n][kind.code() as usize]).collect();
+            if rows.iter().all(|r| r.is_none()) {
+                continue;
+            }
+            for col in 0..m {
+                let vals: Vec<f64> = rows.iter().map(|r| r.map(|r| x[(r, col)]).unwrap_or(0.0)).collect();
+                for j in 0..nl {
+                    if let Some(r) = rows[j] {
+                        let mut s = 0.0;
+                        for l in 0..nl {
+                            s += d[(j, l)] * vals[l];
+                        }
+                        out[(r, col)] = s;
+                    }
+                }
+            }
+        }
+    }
+    if formulation == Formulation::Paper {
+        // Ĵ u = (u_y, −u_x, 0) on each node's displacement and rotation vectors.
+        for node in map.iter() {
+            for (a, b) in [(DofKind::Ux, DofKind::Uy), (DofKind::Rx, DofKind::Ry)] {
+                if let (Some(ra), Some(rb)) = (node[a.code() as usize], node[b.code() as usize]) {
+                    for col in 0..m {
+                        out[(ra, col)] += x[(rb, col)];
+                        out[(rb, col)] -= x[(ra, col)];
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+impl RotationOperators {
+    /// Build P₁ and S₂ for `base`.
+    pub fn new(base: &ModalBase, formulation: Formulation, method: DerivativeMethod) -> Result<Self, RotationError> {
+        if base.lines.is_empty() {
+            return Err(RotationError::Invalid(format!(
+                "modal base '{}' has no circumferential lines: rotation needs them",
+                base.name
+            )));
+        }
+        let derivs: Vec<Mat<f64>> = base
+            .lines
+            .iter()
+            .enumerate()
+            .map(|(li, l)| {
+                derivative_matrix(&l.theta_rad, method).map_err(|message| RotationError::Line {
+                    name: base.name.clone(),
+                    line: li,
+                    message,
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let phi = &base.phi;
+        let g_phi = apply_g(base, phi, formulation, &derivs);
+        let m_g_phi = base.mass.mul_mat(g_phi.as_ref());
+        let p_raw = phi.transpose() * &m_g_phi;
+        let m = phi.ncols();
+        let p1 = Mat::from_fn(m, m, |i, j| 0.5 * (p_raw[(i, j)] - p_raw[(j, i)]));
+        let p_sym = Mat::from_fn(m, m, |i, j| 0.5 * (p_raw[(i, j)] + p_raw[(j, i)]));
+        let s2_raw = -(g_phi.transpose() * &m_g_phi);
+        let s2_asym = Mat::from_fn(m, m, |i, j| s2_raw[(i, j)] - s2_raw[(j, i)]);
+        let s2 = Mat::from_fn(m, m, |i, j| 0.5 * (s2_raw[(i, j)] + s2_raw[(j, i)]));
+        // The other form: ΦᵀM G² Φ.
+        let g2_phi = apply_g(base, &g_phi, formulation, &derivs);
+        let s2_alt = phi.transpose() * base.mass.mul_mat(g2_phi.as_ref());
+        let s2_norm = frobenius(s2.as_ref()).max(f64::MIN_POSITIVE);
+        let gap = frobenius((&s2_alt - &s2).as_ref()) / s2_norm;
+        let s2_max = s2
+            .self_adjoint_eigenvalues(faer::Side::Lower)
+            .map(|v| {
+                let scale = v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(f64::MIN_POSITIVE);
+                v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / scale
+            })
+            .unwrap_or(f64::NAN);
+        let diagnostics = OperatorDiagnostics {
+            p1_skew_defect: frobenius(p_sym.as_ref()) / frobenius(p_raw.as_ref()).max(f64::MIN_POSITIVE),
+            s2_forms_gap: gap,
+            s2_asymmetry: frobenius(s2_asym.as_ref()) / s2_norm,
+            s2_max_eigenvalue_rel: s2_max,
+        };
+        Ok(RotationOperators { formulation, P1: p1, S2: s2, G_phi: g_phi, diagnostics })
+    }
+}
