@@ -1,4 +1,63 @@
-//! Command-line interface.
-pub fn main() -> std::process::ExitCode {
-    std::process::ExitCode::SUCCESS
+//! Command-line interface: a thin `main() -> ExitCode` over `run() -> Result`.
+//!
+//! Raw arguments are validated into typed values before any work; the error chain is printed
+//! once, on one line, and mapped to the documented exit codes (see [`crate::Error::exit_code`]).
+
+mod campbell;
+mod common;
+mod modes;
+mod road;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub use common::{parse_range, resolve_model};
+
+/// Rolling tyres on rough roads: FE modes → rotating modal model → contact in time.
+#[derive(Debug, Parser)]
+#[command(name = "rolltyre", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// List the modes of a model: frequency, circumferential wave number n, type, and the
+    /// rotation operators' diagnostics.
+    Modes(modes::ModesArgs),
+    /// Natural frequencies of the rolling tyre against speed (Campbell diagram), each branch
+    /// labelled by n and forward/backward travelling.
+    Campbell(campbell::CampbellArgs),
+    /// Road profiles and surfaces: generate, sample, analyse.
+    #[command(subcommand)]
+    Road(road::RoadCommand),
+}
+
+/// Run the program with the process's arguments; prints errors and returns the exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rolltyre: error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+/// Dispatch a parsed command.
+pub fn run(cli: Cli) -> Result<(), crate::Error> {
+    match cli.command {
+        Command::Modes(a) => modes::run(a),
+        Command::Campbell(a) => campbell::run(a),
+        Command::Road(c) => road::run(c),
+    }
 }

@@ -1,0 +1,57 @@
+//! Argument parsing shared by the subcommands.
+
+use crate::modal_base::{load_model, ModalBase};
+use crate::Error;
+
+/// Parse `start:stop:count` (count ≥ 1; count = 1 gives `start`) or a single number.
+pub fn parse_range(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
+    let bad = |why: &str| Error::Usage(format!("{flag} '{s}': {why} (expected START:STOP:COUNT or a number)"));
+    let parts: Vec<&str> = s.split(':').collect();
+    let num = |t: &str| -> Result<f64, Error> {
+        let v: f64 = t.trim().parse().map_err(|_| bad(&format!("'{t}' is not a number")))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(bad("values must be finite"))
+        }
+    };
+    match parts.len() {
+        1 => Ok(vec![num(parts[0])?]),
+        3 => {
+            let (a, b) = (num(parts[0])?, num(parts[1])?);
+            let count: usize = parts[2].trim().parse().map_err(|_| bad("COUNT must be a whole number ≥ 1"))?;
+            if count == 0 {
+                return Err(bad("COUNT must be ≥ 1"));
+            }
+            if count > 1_000_000 {
+                return Err(bad("COUNT must be ≤ 1000000"));
+            }
+            if count == 1 {
+                return Ok(vec![a]);
+            }
+            Ok((0..count).map(|i| a + (b - a) * i as f64 / (count - 1) as f64).collect())
+        }
+        _ => Err(bad("wrong number of ':'")),
+    }
+}
+
+/// Resolve a MODEL argument (built-in name, TOML model file, saved NPZ base).
+pub fn resolve_model(spec: &str) -> Result<ModalBase, Error> {
+    Ok(load_model(spec)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_parse_and_reject_nonsense() {
+        assert_eq!(parse_range("--x", "0:200:21").unwrap().len(), 21);
+        assert_eq!(parse_range("--x", "0:200:21").unwrap()[20], 200.0);
+        assert_eq!(parse_range("--x", "5").unwrap(), vec![5.0]);
+        for bad in ["", "a:b:c", "0:1:0", "0:1", "0:1:2:3", "nan", "0:inf:3", "0:1:-2"] {
+            let e = parse_range("--x", bad).unwrap_err().to_string();
+            assert!(e.contains("--x"), "{bad}: {e}");
+        }
+    }
+}
