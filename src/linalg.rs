@@ -18,8 +18,10 @@ pub enum LinalgError {
 /// Generalised symmetric eigenproblem `K φ = λ M φ` with `M` symmetric positive definite.
 ///
 /// Returns the eigenvalues in non-decreasing order and the M-orthonormal eigenvectors
-/// (`Φᵀ M Φ = I`) as columns. Only the lower triangles are read. Method: `M = L Lᵀ`,
-/// `C = L⁻¹ K L⁻ᵀ`, `C = Q Λ Qᵀ`, `Φ = L⁻ᵀ Q`.
+/// (`Φᵀ M Φ = I`) as columns. Method: Jacobi scaling `S = diag(M_ii^{-1/2})` (frame
+/// elements mix translational and rotational DOFs whose masses differ by many orders of
+/// magnitude; without it the Cholesky route loses the rigid-body modes to round-off),
+/// then `S M S = L Lᵀ`, `C = L⁻¹ (S K S) L⁻ᵀ`, `C = Q Λ Qᵀ`, `Φ = S L⁻ᵀ Q`.
 #[track_caller]
 pub fn generalized_symmetric_eigen(
     k: MatRef<'_, f64>,
@@ -27,6 +29,16 @@ pub fn generalized_symmetric_eigen(
 ) -> Result<(Vec<f64>, Mat<f64>), LinalgError> {
     let n = k.nrows();
     assert!(k.ncols() == n && m.nrows() == n && m.ncols() == n, "K and M must be n × n");
+    let mut scale = vec![0.0; n];
+    for i in 0..n {
+        let d = m[(i, i)];
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(LinalgError::MassNotPositiveDefinite);
+        }
+        scale[i] = 1.0 / d.sqrt();
+    }
+    let m = Mat::from_fn(n, n, |i, j| scale[i] * m[(i, j)] * scale[j]);
+    let k = Mat::from_fn(n, n, |i, j| scale[i] * k[(i, j)] * scale[j]);
     let llt = m.llt(Side::Lower).map_err(|_| LinalgError::MassNotPositiveDefinite)?;
     let l = llt.L().to_owned();
     // C = L⁻¹ K L⁻ᵀ: solve L X = K, then L Cᵀ = Xᵀ.
@@ -44,18 +56,41 @@ pub fn generalized_symmetric_eigen(
     );
     // Symmetrise against round-off before the symmetric solver.
     let c = Mat::from_fn(n, n, |i, j| 0.5 * (c[(i, j)] + c[(j, i)]));
-    let evd = c
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|_| LinalgError::EigenNoConvergence { what: "symmetric" })?;
-    let vals: Vec<f64> = (0..n).map(|i| evd.S()[i]).collect();
+    let (vals, mut phi) = symmetric_eigen(c.as_ref())?;
     // Φ = L⁻ᵀ Q.
-    let mut phi = evd.U().to_owned();
     faer::linalg::triangular_solve::solve_upper_triangular_in_place(
         l.transpose(),
         phi.as_mut(),
         faer::Par::Seq,
     );
+    for i in 0..n {
+        for j in 0..n {
+            phi[(i, j)] *= scale[i];
+        }
+    }
     Ok((vals, phi))
+}
+
+/// Eigen-decomposition of a symmetric matrix (lower triangle read): eigenvalues in
+/// non-decreasing order and orthonormal eigenvectors.
+///
+/// Uses faer's tridiagonal QR algorithm throughout. faer 0.24's default switches to divide
+/// and conquer above n = 128, which returned eigenpairs with residuals of 1e4 (relative
+/// 1e-7 of ‖C‖ but wrong by 50 % on the rigid modes) on the FE ring's 600-DOF problem, whose
+/// spectrum spans eleven orders of magnitude; the test below pins that case.
+pub fn symmetric_eigen(c: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), LinalgError> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors, SelfAdjointEvdParams};
+    let n = c.nrows();
+    let mut params: faer::Spec<SelfAdjointEvdParams, f64> = Default::default();
+    params.config.recursion_threshold = usize::MAX;
+    let mut s = faer::diag::Diag::<f64>::zeros(n);
+    let mut u = Mat::<f64>::zeros(n, n);
+    let par = faer::Par::Seq;
+    let mut buf = MemBuffer::new(self_adjoint_evd_scratch::<f64>(n, ComputeEigenvectors::Yes, par, params));
+    self_adjoint_evd(c, s.as_mut(), Some(u.as_mut()), par, MemStack::new(&mut buf), params)
+        .map_err(|_| LinalgError::EigenNoConvergence { what: "symmetric" })?;
+    Ok(((0..n).map(|i| s[i]).collect(), u))
 }
 
 /// Frobenius norm.

@@ -1,7 +1,26 @@
 //! Argument parsing shared by the subcommands.
 
 use crate::modal_base::{load_model, ModalBase};
+use crate::rotation::Formulation;
 use crate::Error;
+
+/// `--formulation` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormulationArg {
+    /// G = ∂/∂θ of fixed-frame Cartesian components (inertially consistent; default).
+    Inertial,
+    /// The paper's G = Ĵ + ∂/∂θ (drops Coriolis and centrifugal terms; to reproduce its figures).
+    Paper,
+}
+
+impl From<FormulationArg> for Formulation {
+    fn from(f: FormulationArg) -> Formulation {
+        match f {
+            FormulationArg::Inertial => Formulation::Inertial,
+            FormulationArg::Paper => Formulation::Paper,
+        }
+    }
+}
 
 /// Parse `start:stop:count` (count ≥ 1; count = 1 gives `start`) or a single number.
 pub fn parse_range(flag: &str, s: &str) -> Result<Vec<f64>, Error> {

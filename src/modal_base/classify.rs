@@ -54,6 +54,8 @@ pub fn line_spectrum(base: &ModalBase, u: &[c64], kmax: usize) -> [Vec<f64>; 3] 
     let map = base.dof_map();
     let nk = 2 * kmax + 1;
     let mut out = [vec![0.0; nk], vec![0.0; nk], vec![0.0; nk]];
+    let zero = c64::new(0.0, 0.0);
+    let mut acc = [vec![zero; nk], vec![zero; nk], vec![zero; nk]];
     let get = |node: usize, kind: DofKind| -> c64 {
         map[node][kind.code() as usize].map(|r| u[r]).unwrap_or(c64::new(0.0, 0.0))
     };
@@ -77,15 +79,23 @@ pub fn line_spectrum(base: &ModalBase, u: &[c64], kmax: usize) -> [Vec<f64>; 3] 
             let d = (next - prev).rem_euclid(crate::units::TWO_PI);
             w.push(0.5 * d);
         }
-        for (pi, part) in parts.iter().enumerate() {
+        // e^{−ikθ_j} for k = −kmax..kmax by repeated multiplication with e^{−iθ_j}.
+        for j in 0..nl {
+            let step = c64::new(th[j].cos(), -th[j].sin());
+            let start = c64::new((kmax as f64 * th[j]).cos(), (kmax as f64 * th[j]).sin());
+            let vals = [parts[0][j] * w[j], parts[1][j] * w[j], parts[2][j] * w[j]];
+            let mut e = start;
             for kk in 0..nk {
-                let k = kk as f64 - kmax as f64;
-                let mut acc = c64::new(0.0, 0.0);
-                for j in 0..nl {
-                    let ph = -k * th[j];
-                    acc += part[j] * c64::new(ph.cos(), ph.sin()) * w[j];
+                for pi in 0..3 {
+                    acc[pi][kk] += vals[pi] * e;
                 }
-                out[pi][kk] += acc.norm_sqr();
+                e *= step;
+            }
+        }
+        for pi in 0..3 {
+            for kk in 0..nk {
+                out[pi][kk] += acc[pi][kk].norm_sqr();
+                acc[pi][kk] = c64::new(0.0, 0.0);
             }
         }
     }

@@ -1,4 +1,10 @@
-//! Outputs: CSV tables and plots.
+//! Outputs: CSV tables and plots. Every file is written atomically (temporary file, then
+//! rename), so an interrupted run never leaves a truncated file that looks complete.
+
+pub mod plot;
+mod table;
+
+pub use table::{write_csv, CsvTable};
 
 use std::path::PathBuf;
 

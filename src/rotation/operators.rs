@@ -137,9 +137,8 @@ impl RotationOperators {
         let s2_alt = phi.transpose() * base.mass.mul_mat(g2_phi.as_ref());
         let s2_norm = frobenius(s2.as_ref()).max(f64::MIN_POSITIVE);
         let gap = frobenius((&s2_alt - &s2).as_ref()) / s2_norm;
-        let s2_max = s2
-            .self_adjoint_eigenvalues(faer::Side::Lower)
-            .map(|v| {
+        let s2_max = crate::linalg::symmetric_eigen(s2.as_ref())
+            .map(|(v, _)| {
                 let scale = v.iter().fold(0.0f64, |a, x| a.max(x.abs())).max(f64::MIN_POSITIVE);
                 v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) / scale
             })
