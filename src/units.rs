@@ -45,6 +45,14 @@ pub fn speed_m_per_s_from_spin(omega_rad_per_s: f64, rolling_radius_m: f64) -> f
     -omega_rad_per_s * rolling_radius_m
 }
 
+/// Sign of the material-angle increment from the contact point towards the *downstream*
+/// side (where material goes): material moves along θ at dθ/dt = Ω, so it is sign(Ω).
+/// For forward travel (Ω < 0) that is decreasing θ from the bottom: the trailing side.
+#[inline]
+pub fn downstream_dtheta_sign(omega_rad_per_s: f64) -> f64 {
+    omega_rad_per_s.signum()
+}
+
 /// Vector components in the model frame e1 (x forward, y up, z right) → ISO 8855 vehicle
 /// axes (X forward, Y left, Z up). A proper rotation, so it maps forces and moments alike.
 #[inline]
@@ -67,6 +75,19 @@ mod tests {
         let vx_bottom = omega * -y; // (Ω ẑ × r)_x = −Ω y
         let _ = x;
         assert!(vx_bottom < 0.0, "vx at the bottom = {vx_bottom}, expected < 0");
+    }
+
+    #[test]
+    fn downstream_is_the_trailing_side_for_forward_travel() {
+        let r = 0.3;
+        let omega = spin_rad_per_s(kmh_to_m_per_s(60.0), r);
+        let theta_c = -std::f64::consts::FRAC_PI_2; // contact point at the bottom
+        let theta_down = theta_c + 0.1 * downstream_dtheta_sign(omega);
+        let x_down = r * theta_down.cos();
+        assert!(x_down < 0.0, "downstream point at x = {x_down}, expected behind the hub (x < 0)");
+        // A material point now at the contact point is later found at the downstream side.
+        let later = theta_c + omega * 1e-3;
+        assert!(r * later.cos() < 0.0, "material moved to x = {}", r * later.cos());
     }
 
     #[test]

@@ -52,3 +52,22 @@ pub fn shared_dir() -> PathBuf {
 pub fn under_ci() -> bool {
     std::env::var("CI").map(|v| v == "true" || v == "1").unwrap_or(false)
 }
+
+/// A Python interpreter that can import `module`: `$ROLLTYRE_PYTHON`, then the project's
+/// `.venv` (created by the README's test command), then `python3`.
+pub fn python_with(module: &str) -> Option<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut candidates: Vec<PathBuf> = Vec::new();
+    if let Ok(p) = std::env::var("ROLLTYRE_PYTHON") {
+        candidates.push(PathBuf::from(p));
+    }
+    candidates.push(root.join(".venv/bin/python"));
+    candidates.push(PathBuf::from("python3"));
+    candidates.into_iter().find(|py| {
+        Command::new(py)
+            .args(["-c", &format!("import {module}")])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    })
+}
