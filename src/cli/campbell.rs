@@ -19,7 +19,7 @@ pub struct CampbellArgs {
     /// Forward speeds, km/h, as START:STOP:COUNT (or one value). Ω = −v / r.
     #[arg(long, default_value = "0:200:21", value_name = "START:STOP:COUNT")]
     pub speed_kmh: String,
-    /// Eulerian derivative: inertial (default, DESIGN.md §4) or the paper's Ĵ + ∂/∂θ.
+    /// Eulerian derivative: inertial (default; see the README) or the paper's Ĵ + ∂/∂θ.
     #[arg(long, value_enum, default_value_t = FormulationArg::Inertial)]
     pub formulation: FormulationArg,
     /// Override the model's damping: none, modal:ZETA or rayleigh:ALPHA_PER_S[,BETA_S].

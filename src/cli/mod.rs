@@ -15,7 +15,14 @@ pub use common::{parse_range, resolve_model};
 
 /// Rolling tyres on rough roads: FE modes → rotating modal model → contact in time.
 #[derive(Debug, Parser)]
-#[command(name = "rolltyre", version, about, long_about = None, propagate_version = true)]
+#[command(
+    name = "rolltyre",
+    version,
+    about,
+    long_about = None,
+    propagate_version = true,
+    after_help = "Examples:\n  rolltyre modes ring-fe-foundation\n  rolltyre campbell ring-fe-foundation --speed-kmh 0:200:21 --plot campbell.png\n  rolltyre campbell ring-fe --damping none --formulation paper\n\nExit codes: 0 ok, 1 computation failed, 2 bad input."
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -36,6 +43,11 @@ pub enum Command {
 
 /// Run the program with the process's arguments; prints errors and returns the exit code.
 pub fn main() -> ExitCode {
+    #[cfg(unix)]
+    // SAFETY: called first thing in main, before any thread exists; SIG_DFL is always valid.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

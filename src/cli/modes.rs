@@ -15,7 +15,7 @@ pub struct ModesArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// Eulerian derivative for the diagnostics: inertial (default, DESIGN.md §4) or paper.
+    /// Eulerian derivative for the diagnostics: inertial (default; see the README) or paper.
     #[arg(long, value_enum, default_value_t = FormulationArg::Inertial)]
     pub formulation: FormulationArg,
     /// Also save the modal base as an NPZ archive (numpy-readable; see the README).
