@@ -1,8 +1,208 @@
-//! Roads: profiles and surfaces the tyre rolls over (issue 4).
+//! Roads: the profiles and surfaces the tyre rolls over (issue 4).
+//!
+//! A [`Road`] answers the height `h(s, z)` (m, +y up) at road coordinate `s` (m from the first
+//! sample, along the direction of travel) and lateral offset `z` (m from the centre line, +z to
+//! the tyre's right, DESIGN.md §2). It is either a 2D longitudinal profile (same height across
+//! the width, linear in `s` between samples) or a 3D surface on an (s, z) grid (bilinear). The
+//! contact stage calls, per contact point and time step:
+//!
+//! * [`Road::height_m`], [`Road::slope`] (∂h/∂s, ∂h/∂z), [`Road::normal`];
+//! * [`Road::footprint_height_m`] with [`FootprintMode`] `Point` / `Average` / `Envelope`, so
+//!   that texture finer than the contact-point spacing is not aliased;
+//! * [`Road::s_range_m`], [`Road::z_range_m`], [`Road::spacing_m`] to validate a scenario
+//!   before rolling (queries beyond the range hold the end value).
+//!
+//! Queries never allocate. Files are read by [`load_road`], which dispatches on the extension:
+//!
+//! | extension | format |
+//! |---|---|
+//! | `.csv` | header `s_m,height_m` (2D) or `s_m,height_m@z=Z,…` (3D, Z in m, + right) |
+//! | `.txt` `.dat` `.prn` | two whitespace-separated columns `s_m height_m`, no header |
+//! | `.erd` | UMTRI/ProVAL ERD text file (first channel) |
+//! | `.crg` | ASAM OpenCRG, text LRFI/LDFI or binary KRBI/KDBI (see [`crg`] for conventions) |
+//! | `.road.toml` | composed sections: flat, cleat, cosine bump, step, ISO 8608 random |
+//!
+//! **Lateral sign.** OpenCRG's `v` is positive to the *left* of the reference line; our `z` is
+//! positive to the *right*, so `z = −v` and `s = u − u_start`.
+//!
+//! Analysis: [`iso8608`] (classes, seeded generator, Welch PSD, class fit) and [`iri`]
+//! (International Roughness Index, Golden Car, ASTM E1926).
 
-/// Errors of the road stage.
+mod axis;
+mod compose;
+pub mod crg;
+mod csv;
+mod erd;
+pub mod iri;
+pub mod iso8608;
+pub mod plot;
+mod surface;
+mod text;
+
+use std::path::{Path, PathBuf};
+
+pub use axis::Axis;
+pub use compose::{compose_road, parse_road_toml, RoadSpec, Section};
+pub use csv::{write_csv, write_csv_string};
+pub use surface::{Border, FootprintMode, Geometry, Profile, Road, Surface};
+
+/// Largest number of height values a reader accepts (checked from headers before allocating).
+pub const MAX_VALUES: u64 = 100_000_000;
+
+/// Errors of the road stage. Each names the file and where in it.
 #[derive(Debug, thiserror::Error)]
 pub enum RoadError {
+    /// The file could not be read.
+    #[error("{}: {source}", .path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    /// Bad content at a line of a text file (1-based).
+    #[error("{}:{line}: {message}", .path.display())]
+    Line { path: PathBuf, line: usize, message: String },
+    /// Bad content at a byte offset (binary data, encoding).
+    #[error("{}: byte {offset}: {message}", .path.display())]
+    Byte { path: PathBuf, offset: u64, message: String },
+    /// A problem with the file as a whole (inconsistent header, too few samples, …).
+    #[error("{}: {message}", .path.display())]
+    File { path: PathBuf, message: String },
+    /// Invalid arguments to a generator or analysis.
     #[error("{0}")]
     Invalid(String),
+}
+
+impl RoadError {
+    pub(crate) fn line(path: &Path, line: usize, message: impl Into<String>) -> RoadError {
+        RoadError::Line { path: path.to_path_buf(), line, message: message.into() }
+    }
+    pub(crate) fn file(path: &Path, message: impl Into<String>) -> RoadError {
+        RoadError::File { path: path.to_path_buf(), message: message.into() }
+    }
+    pub(crate) fn byte(path: &Path, offset: u64, message: impl Into<String>) -> RoadError {
+        RoadError::Byte { path: path.to_path_buf(), offset, message: message.into() }
+    }
+}
+
+/// Read a road file, choosing the reader by extension (see the module docs).
+pub fn load_road(path: &Path) -> Result<Road, RoadError> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if name.ends_with(".road.toml") {
+        let text = read_text(path)?;
+        let spec = parse_road_toml(path, &text)?;
+        return compose_road(&spec).map_err(|e| match e {
+            RoadError::Invalid(m) => RoadError::file(path, m),
+            other => other,
+        });
+    }
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    match ext.as_str() {
+        "csv" => csv::read_csv(path, &read_text(path)?),
+        "txt" | "dat" | "prn" => text::read_two_column(path, &read_text(path)?),
+        "erd" => erd::read_erd(path, &read_text(path)?),
+        "crg" => crg::read_crg(path, &read_bytes(path)?),
+        _ => Err(RoadError::file(
+            path,
+            format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg or .road.toml)"),
+        )),
+    }
+}
+
+pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, RoadError> {
+    let bytes = std::fs::read(path).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })?;
+    if bytes.is_empty() {
+        return Err(RoadError::file(path, "empty file"));
+    }
+    Ok(bytes)
+}
+
+/// The file as UTF-8 text; invalid UTF-8 is reported with its byte offset and line.
+pub(crate) fn read_text(path: &Path) -> Result<String, RoadError> {
+    let bytes = read_bytes(path)?;
+    match String::from_utf8(bytes) {
+        Ok(s) => Ok(s),
+        Err(e) => {
+            let at = e.utf8_error().valid_up_to();
+            let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+            Err(RoadError::byte(path, at as u64, format!("(line {line}) not valid UTF-8 text")))
+        }
+    }
+}
+
+/// Build a 2D profile from (s, h) rows read from `path`; `lines[k]` is the file line of row
+/// `k`. Checks: ≥ 2 rows, finite values, strictly increasing s. Shifts s to start at 0.
+pub(crate) fn profile_from_rows(path: &Path, s: Vec<f64>, h: Vec<f64>, lines: &[usize]) -> Result<Road, RoadError> {
+    surface_from_rows(path, s, vec![h], None, lines)
+}
+
+/// Build a profile (one column) or a surface (columns at `z`, any order) from rows.
+pub(crate) fn surface_from_rows(
+    path: &Path,
+    s: Vec<f64>,
+    cols: Vec<Vec<f64>>,
+    z: Option<Vec<f64>>,
+    lines: &[usize],
+) -> Result<Road, RoadError> {
+    if s.len() < 2 {
+        return Err(RoadError::file(path, format!("expected at least 2 samples, found {}", s.len())));
+    }
+    for k in 1..s.len() {
+        if !(s[k] > s[k - 1]) {
+            return Err(RoadError::line(
+                path,
+                lines[k],
+                format!("s must increase strictly: {} m follows {} m", s[k], s[k - 1]),
+            ));
+        }
+    }
+    let s0 = s[0];
+    let s_axis = Axis::from_positions(s.iter().map(|v| v - s0).collect());
+    let mut road = match z {
+        None => Road::new(Geometry::Profile(Profile { s: s_axis, height_m: cols.into_iter().next().unwrap() })),
+        Some(z) => {
+            let mut order: Vec<usize> = (0..z.len()).collect();
+            order.sort_by(|&a, &b| z[a].partial_cmp(&z[b]).unwrap());
+            let zs: Vec<f64> = order.iter().map(|&k| z[k]).collect();
+            if zs.len() < 2 {
+                return Err(RoadError::file(path, "a 3D surface needs at least 2 lateral tracks"));
+            }
+            for k in 1..zs.len() {
+                if !(zs[k] > zs[k - 1]) {
+                    return Err(RoadError::file(path, format!("lateral track z = {} m appears twice", zs[k])));
+                }
+            }
+            let nz = zs.len();
+            let n = s.len();
+            let mut h = vec![0.0; n * nz];
+            for (j, &k) in order.iter().enumerate() {
+                for i in 0..n {
+                    h[i * nz + j] = cols[k][i];
+                }
+            }
+            Road::new(Geometry::Surface(Surface {
+                s: s_axis,
+                z: Axis::from_positions(zs),
+                height_m: h,
+                border_s: Border::default(),
+                border_z: Border::default(),
+            }))
+        }
+    };
+    road.station_offset_m = s0;
+    Ok(road)
+}
+
+/// Parse a number field, with an error naming the field.
+pub(crate) fn parse_num(path: &Path, line: usize, field: &str, text: &str) -> Result<f64, RoadError> {
+    let t = text.trim();
+    match t.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        Ok(_) => Err(RoadError::line(path, line, format!("{field}: '{t}' is not finite (expected a finite number in m)"))),
+        Err(_) => Err(RoadError::line(
+            path,
+            line,
+            if t.is_empty() {
+                format!("{field}: missing value (expected a number)")
+            } else {
+                format!("{field}: '{t}' is not a number")
+            },
+        )),
+    }
 }

@@ -1,0 +1,400 @@
+//! The road the contact stage queries: a 2D profile or a 3D (s, z) grid.
+//!
+//! Both are piecewise linear between samples: linear in `s` for a profile, bilinear in
+//! `(s, z)` for a grid,
+//! $$ h(s,z) = (1-f_s)(1-f_z)\,h_{i,j} + f_s(1-f_z)\,h_{i+1,j} + (1-f_s)f_z\,h_{i,j+1} + f_s f_z\,h_{i+1,j+1}. $$
+//! Queries do not allocate. Outside the sampled range the end value is held (the coordinate
+//! is clamped), except where a [`Border`] mode from an OpenCRG file says otherwise; the contact
+//! stage checks `s_range_m()` before rolling.
+
+use super::axis::Axis;
+
+/// What a grid returns beyond its sampled range along one axis (OpenCRG `BORDER_MODE_U/V`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Border {
+    /// Hold the end value (plus `offset_m`): OpenCRG mode 2, our default. Mode 0 ("return
+    /// NaN") is also read as this: the contact stage must never see NaN; it checks the range.
+    Keep { offset_m: f64 },
+    /// Return `offset_m` beyond the border (mode 1, "set zero").
+    Zero { offset_m: f64 },
+    /// Repeat the grid periodically (mode 3).
+    Repeat,
+}
+
+impl Default for Border {
+    fn default() -> Self {
+        Border::Keep { offset_m: 0.0 }
+    }
+}
+
+/// How a contact point samples the road over its footprint (see [`Road::footprint_height_m`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FootprintMode {
+    /// The height at the point itself.
+    Point,
+    /// The mean height over the footprint rectangle (exact for the piecewise-linear road).
+    Average,
+    /// The maximum height over the footprint: what a rigid tread element resting on the road
+    /// touches first (exact for the piecewise-linear road).
+    Envelope,
+}
+
+/// A longitudinal profile: the same height across the whole width.
+#[derive(Debug, Clone)]
+pub struct Profile {
+    pub s: Axis,
+    pub height_m: Vec<f64>,
+}
+
+/// A 3D surface on a regular or rectilinear (s, z) grid; `height_m[i * nz + j]` is the height at
+/// `(s_i, z_j)`; `z` increases to the right (DESIGN.md frame).
+#[derive(Debug, Clone)]
+pub struct Surface {
+    pub s: Axis,
+    pub z: Axis,
+    pub height_m: Vec<f64>,
+    pub border_s: Border,
+    pub border_z: Border,
+}
+
+/// The sampled shape of a road.
+#[derive(Debug, Clone)]
+pub enum Geometry {
+    Profile(Profile),
+    Surface(Surface),
+}
+
+/// Where a query falls along one axis after applying the border mode: a cell and fraction, or
+/// a constant.
+enum Loc {
+    Cell(usize, f64),
+    Const(f64),
+}
+
+#[inline]
+fn place(axis: &Axis, border: Border, x: f64) -> (Loc, f64) {
+    let (lo, hi) = (axis.first(), axis.last());
+    if x >= lo && x <= hi {
+        let (i, f) = axis.locate(x);
+        return (Loc::Cell(i, f), 0.0);
+    }
+    match border {
+        Border::Keep { offset_m } => {
+            let (i, f) = axis.locate(x);
+            (Loc::Cell(i, f), offset_m)
+        }
+        Border::Zero { offset_m } => (Loc::Const(offset_m), 0.0),
+        Border::Repeat => {
+            let len = hi - lo;
+            let mut y = (x - lo) % len;
+            if y < 0.0 {
+                y += len;
+            }
+            let (i, f) = axis.locate(lo + y);
+            (Loc::Cell(i, f), 0.0)
+        }
+    }
+}
+
+impl Profile {
+    #[inline]
+    pub fn height_m(&self, s_m: f64) -> f64 {
+        let (i, f) = self.s.locate(s_m);
+        let h = &self.height_m;
+        h[i] + f * (h[i + 1] - h[i])
+    }
+
+    #[inline]
+    pub fn slope(&self, s_m: f64) -> f64 {
+        if s_m < self.s.first() || s_m > self.s.last() {
+            return 0.0;
+        }
+        let (i, _) = self.s.locate(s_m);
+        (self.height_m[i + 1] - self.height_m[i]) / self.s.cell_width(i)
+    }
+}
+
+impl Surface {
+    #[inline]
+    pub fn height_m(&self, s_m: f64, z_m: f64) -> f64 {
+        let (ls, off_s) = place(&self.s, self.border_s, s_m);
+        let (i, fs) = match ls {
+            Loc::Cell(i, f) => (i, f),
+            Loc::Const(c) => return c,
+        };
+        let (lz, off_z) = place(&self.z, self.border_z, z_m);
+        let (j, fz) = match lz {
+            Loc::Cell(j, f) => (j, f),
+            Loc::Const(c) => return c,
+        };
+        let nz = self.z.len();
+        let h = &self.height_m;
+        let r0 = i * nz + j;
+        let r1 = r0 + nz;
+        let a = h[r0] + fz * (h[r0 + 1] - h[r0]);
+        let b = h[r1] + fz * (h[r1 + 1] - h[r1]);
+        a + fs * (b - a) + off_s + off_z
+    }
+
+    /// (∂h/∂s, ∂h/∂z) of the bilinear interpolant; zero along an axis outside its range.
+    #[inline]
+    pub fn slope(&self, s_m: f64, z_m: f64) -> [f64; 2] {
+        let (i, fs) = self.s.locate(s_m);
+        let (j, fz) = self.z.locate(z_m);
+        let nz = self.z.len();
+        let h = &self.height_m;
+        let r0 = i * nz + j;
+        let r1 = r0 + nz;
+        let inside_s = s_m >= self.s.first() && s_m <= self.s.last();
+        let inside_z = z_m >= self.z.first() && z_m <= self.z.last();
+        let ds = if inside_s {
+            let d0 = h[r1] - h[r0];
+            let d1 = h[r1 + 1] - h[r0 + 1];
+            (d0 + fz * (d1 - d0)) / self.s.cell_width(i)
+        } else {
+            0.0
+        };
+        let dz = if inside_z {
+            let d0 = h[r0 + 1] - h[r0];
+            let d1 = h[r1 + 1] - h[r1];
+            (d0 + fs * (d1 - d0)) / self.z.cell_width(j)
+        } else {
+            0.0
+        };
+        [ds, dz]
+    }
+}
+
+impl Geometry {
+    /// Height of the road surface (m, +y up) at road coordinate `s_m` (m from the start of the
+    /// road) and lateral offset `z_m` (m, +z to the right of the centre line). Allocation-free.
+    #[inline]
+    pub fn height_m(&self, s_m: f64, z_m: f64) -> f64 {
+        match self {
+            Geometry::Profile(p) => p.height_m(s_m),
+            Geometry::Surface(g) => g.height_m(s_m, z_m),
+        }
+    }
+
+    /// `[∂h/∂s, ∂h/∂z]` (m/m). At a node the cell on its positive side is used.
+    #[inline]
+    pub fn slope(&self, s_m: f64, z_m: f64) -> [f64; 2] {
+        match self {
+            Geometry::Profile(p) => [p.slope(s_m), 0.0],
+            Geometry::Surface(g) => g.slope(s_m, z_m),
+        }
+    }
+
+    /// Unit outward normal of the surface `y = h(s, z)` in model-frame components (x, y, z),
+    /// with s along x: `(−∂h/∂s, 1, −∂h/∂z) / ‖·‖`.
+    #[inline]
+    pub fn normal(&self, s_m: f64, z_m: f64) -> [f64; 3] {
+        let [a, b] = self.slope(s_m, z_m);
+        let n = (1.0 + a * a + b * b).sqrt();
+        [-a / n, 1.0 / n, -b / n]
+    }
+
+    /// The sampled s range (m). Since readers map the first sample to s = 0 this is (0, length)
+    /// for files; composed roads start at 0 too.
+    pub fn s_range_m(&self) -> (f64, f64) {
+        let ax = self.s_axis();
+        (ax.first(), ax.last())
+    }
+
+    /// The sampled lateral range (m), `None` for a 2D profile (valid at any z).
+    pub fn z_range_m(&self) -> Option<(f64, f64)> {
+        match self {
+            Geometry::Profile(_) => None,
+            Geometry::Surface(g) => Some((g.z.first(), g.z.last())),
+        }
+    }
+
+    /// Mean sample spacing along s (m).
+    pub fn spacing_m(&self) -> f64 {
+        self.s_axis().mean_step()
+    }
+
+    /// Mean lateral spacing (m), `None` for a profile.
+    pub fn lateral_spacing_m(&self) -> Option<f64> {
+        match self {
+            Geometry::Profile(_) => None,
+            Geometry::Surface(g) => Some(g.z.mean_step()),
+        }
+    }
+
+    pub fn s_axis(&self) -> &Axis {
+        match self {
+            Geometry::Profile(p) => &p.s,
+            Geometry::Surface(g) => &g.s,
+        }
+    }
+
+    /// One line: kind, size, ranges.
+    pub fn describe(&self) -> String {
+        let (s0, s1) = self.s_range_m();
+        match self {
+            Geometry::Profile(p) => format!(
+                "2D profile: {} samples, s {:.4}..{:.4} m, spacing {:.6} m{}",
+                p.height_m.len(),
+                s0,
+                s1,
+                self.spacing_m(),
+                if matches!(p.s, Axis::Nodes(_)) { " (non-uniform)" } else { "" }
+            ),
+            Geometry::Surface(g) => format!(
+                "3D surface: {} x {} grid, s {:.4}..{:.4} m at {:.6} m, z {:.4}..{:.4} m at {:.6} m{}",
+                g.s.len(),
+                g.z.len(),
+                s0,
+                s1,
+                self.spacing_m(),
+                g.z.first(),
+                g.z.last(),
+                g.z.mean_step(),
+                if matches!(g.z, Axis::Nodes(_)) { " (non-uniform z)" } else { "" }
+            ),
+        }
+    }
+
+    /// The height a contact point sees over its footprint, the rectangle
+    /// `[s − half_length, s + half_length] × [z − half_width, z + half_width]` (m).
+    ///
+    /// * `Point`: `height_m(s, z)`.
+    /// * `Average`: the mean height over the rectangle, $\frac{1}{A}\iint h\,\mathrm{d}s\,\mathrm{d}z$.
+    /// * `Envelope`: the maximum height over the rectangle (a rigid tread element of that size
+    ///   rests on the highest point under it).
+    ///
+    /// Both integrals are exact, not sampled: the road is linear (bilinear) between samples, so
+    /// the trapezoid rule on the breakpoints {edges, every sample inside} integrates it exactly
+    /// and its maximum lies on one of those breakpoints. The cost is proportional to the number
+    /// of road samples under the footprint. The footprint is clamped to the sampled range (the
+    /// end value is held beyond it). With this, texture finer than the tyre's contact-point
+    /// spacing is averaged (or enveloped) instead of aliased; use half the spacing of the
+    /// contact points as the half sizes. A profile ignores the lateral extent.
+    pub fn footprint_height_m(&self, s_m: f64, z_m: f64, half_length_m: f64, half_width_m: f64, mode: FootprintMode) -> f64 {
+        let hl = half_length_m.abs();
+        let hw = half_width_m.abs();
+        match mode {
+            FootprintMode::Point => self.height_m(s_m, z_m),
+            FootprintMode::Average => {
+                let mut sum = 0.0;
+                let mut wsum = 0.0;
+                match self {
+                    Geometry::Profile(p) => p.s.for_each_break(s_m - hl, s_m + hl, |s, w| {
+                        sum += w * p.height_m(s);
+                        wsum += w;
+                    }),
+                    Geometry::Surface(g) => g.s.for_each_break(s_m - hl, s_m + hl, |s, ws| {
+                        g.z.for_each_break(z_m - hw, z_m + hw, |z, wz| {
+                            sum += ws * wz * g.height_m(s, z);
+                            wsum += ws * wz;
+                        })
+                    }),
+                }
+                sum / wsum
+            }
+            FootprintMode::Envelope => {
+                let mut m = f64::NEG_INFINITY;
+                match self {
+                    Geometry::Profile(p) => p.s.for_each_break(s_m - hl, s_m + hl, |s, _| m = m.max(p.height_m(s))),
+                    Geometry::Surface(g) => g.s.for_each_break(s_m - hl, s_m + hl, |s, _| {
+                        g.z.for_each_break(z_m - hw, z_m + hw, |z, _| m = m.max(g.height_m(s, z)))
+                    }),
+                }
+                m
+            }
+        }
+    }
+
+    /// Heights along the centre line at the s samples (for analysis: PSD, IRI, plots).
+    /// For a surface the column nearest z = 0 is used.
+    pub fn centre_line(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            Geometry::Profile(p) => ((0..p.s.len()).map(|i| p.s.node(i)).collect(), p.height_m.clone()),
+            Geometry::Surface(g) => {
+                let nz = g.z.len();
+                let j = (0..nz)
+                    .min_by(|&a, &b| g.z.node(a).abs().partial_cmp(&g.z.node(b).abs()).unwrap())
+                    .unwrap_or(0);
+                let s: Vec<f64> = (0..g.s.len()).map(|i| g.s.node(i)).collect();
+                let h = (0..g.s.len()).map(|i| g.height_m[i * nz + j]).collect();
+                (s, h)
+            }
+        }
+    }
+}
+
+/// A road: what the contact stage asks for heights. `s` starts at 0 at the first sample;
+/// `station_offset_m` is the file's own coordinate of that sample (e.g. an OpenCRG
+/// `u_start`, or the first station of a measured profile), kept for reports.
+#[derive(Debug, Clone)]
+pub struct Road {
+    pub geometry: Geometry,
+    pub station_offset_m: f64,
+    /// What the reader noticed and did (NaN holes filled, channels ignored, …).
+    pub notes: Vec<String>,
+}
+
+impl Road {
+    pub fn new(geometry: Geometry) -> Road {
+        Road { geometry, station_offset_m: 0.0, notes: Vec::new() }
+    }
+
+    /// Height (m, +y up) at road coordinate `s_m` (m from the start) and lateral offset `z_m`
+    /// (m, + to the right of the centre line). Allocation-free; outside the sampled range the
+    /// end value is held (unless a file's border mode says otherwise).
+    #[inline]
+    pub fn height_m(&self, s_m: f64, z_m: f64) -> f64 {
+        self.geometry.height_m(s_m, z_m)
+    }
+
+    /// `[∂h/∂s, ∂h/∂z]` (m/m) of the interpolant; 0 along an axis outside its range.
+    #[inline]
+    pub fn slope(&self, s_m: f64, z_m: f64) -> [f64; 2] {
+        self.geometry.slope(s_m, z_m)
+    }
+
+    /// Unit normal `(−∂h/∂s, 1, −∂h/∂z)/‖·‖` in model-frame (x, y, z) components.
+    #[inline]
+    pub fn normal(&self, s_m: f64, z_m: f64) -> [f64; 3] {
+        self.geometry.normal(s_m, z_m)
+    }
+
+    /// See [`Geometry::footprint_height_m`].
+    #[inline]
+    pub fn footprint_height_m(&self, s_m: f64, z_m: f64, half_length_m: f64, half_width_m: f64, mode: FootprintMode) -> f64 {
+        self.geometry.footprint_height_m(s_m, z_m, half_length_m, half_width_m, mode)
+    }
+
+    pub fn s_range_m(&self) -> (f64, f64) {
+        self.geometry.s_range_m()
+    }
+
+    pub fn z_range_m(&self) -> Option<(f64, f64)> {
+        self.geometry.z_range_m()
+    }
+
+    pub fn spacing_m(&self) -> f64 {
+        self.geometry.spacing_m()
+    }
+
+    pub fn lateral_spacing_m(&self) -> Option<f64> {
+        self.geometry.lateral_spacing_m()
+    }
+
+    pub fn is_3d(&self) -> bool {
+        matches!(self.geometry, Geometry::Surface(_))
+    }
+
+    pub fn describe(&self) -> String {
+        let mut d = self.geometry.describe();
+        if self.station_offset_m != 0.0 {
+            d.push_str(&format!("; s = 0 is the file's station {} m", self.station_offset_m));
+        }
+        d
+    }
+
+    pub fn centre_line(&self) -> (Vec<f64>, Vec<f64>) {
+        self.geometry.centre_line()
+    }
+}
