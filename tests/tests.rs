@@ -2,3 +2,4 @@
 mod util;
 mod modal;
 mod rotation;
+mod contact;

@@ -7,6 +7,7 @@ mod campbell;
 mod common;
 mod modes;
 mod road;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -36,6 +37,10 @@ pub enum Command {
     /// Natural frequencies of the rolling tyre against speed (Campbell diagram), each branch
     /// labelled by n and forward/backward travelling.
     Campbell(campbell::CampbellArgs),
+    /// Roll a tyre over a road in the time domain: hub forces and moments, contact, response.
+    Simulate(simulate::SimulateArgs),
+    /// Scenario files: print the documented default.
+    Scenario(simulate::ScenarioArgs),
     /// Road profiles and surfaces: generate, sample, analyse.
     #[command(subcommand)]
     Road(road::RoadCommand),
@@ -71,5 +76,7 @@ pub fn run(cli: Cli) -> Result<(), crate::Error> {
         Command::Modes(a) => modes::run(a),
         Command::Campbell(a) => campbell::run(a),
         Command::Road(c) => road::run(c),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Scenario(a) => simulate::run_scenario(a),
     }
 }

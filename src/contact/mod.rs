@@ -1,1 +1,57 @@
-//! Time-domain contact (issue 5).
+//! Rolling over a road in the time domain (DESIGN.md §7–§8): penalty contact at the tread's
+//! contact points, implicit in the current force, driving the rotating modal model.
+//!
+//! Stages of one run ([`simulate::Simulation`] owns them and their scratch buffers):
+//!
+//! 1. **Contact points** ([`ContactPoints`]): the candidates within an angular window around
+//!    the bottom of the tyre, fixed in the Eulerian frame e1. Each measures and is loaded along
+//!    +y (the road normal of a level road; small-slope approximation).
+//! 2. **Static preload** ([`preload`]): the hub height for the target load from the static
+//!    problem `u = H(0, Ω) F` (centrifugal softening included), or the forces at a given height.
+//! 3. **Step** n → n+1: road coordinate of point i `s_i = s₀ + v t + X_i` (the road moves
+//!    backwards under the tyre), height `y_road(s_i, z_i)` averaged or enveloped over the
+//!    point's footprint, overlap `δ_i = y_road − h_hub − (Y_i + u_i)`, penalty
+//!    `F_i = k_p max(0, δ_i)^γ`. With `u = r + H₀ F` (`r` all the history, `H₀` the
+//!    instantaneous compliance of the first-order hold), `F = p(g − H₀ F)` is solved by Newton
+//!    on the active set ([`newton`]).
+//! 4. **Modal path** ([`foh`]): the state space diagonalised once, each complex mode advanced
+//!    exactly for piecewise-linear forces: `z ← e^{λΔt} z + β₀ V⁻¹B F_n + β₁ V⁻¹B F_{n+1}`.
+//! 5. **Hub wrench**: the rim (foundation) reactions `R η` (+ `β_R R η̇`), and as a check the
+//!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
+
+pub mod foh;
+pub mod law;
+pub mod newton;
+mod points;
+pub mod preload;
+pub mod scenario;
+pub mod simulate;
+
+pub use law::PenaltyLaw;
+pub use points::ContactPoints;
+
+use std::path::PathBuf;
+
+/// Errors of the contact stage.
+#[derive(Debug, thiserror::Error)]
+pub enum ContactError {
+    #[error("{path}: {message}")]
+    Scenario { path: PathBuf, message: String },
+    #[error("{path}: field '{field}': {message}")]
+    Field { path: PathBuf, field: String, message: String },
+    #[error("{0}")]
+    Invalid(String),
+    #[error("t = {t_s:.6} s (step {step}): the contact Newton solve did not converge in {iterations} iterations (worst residual {residual_n:.3e} N)")]
+    NoConvergence { t_s: f64, step: usize, iterations: usize, residual_n: f64 },
+    #[error("t = {t_s:.6} s (step {step}): non-finite {quantity}; the run stopped there")]
+    NonFinite { t_s: f64, step: usize, quantity: &'static str },
+    #[error("{0}")]
+    Numerical(String),
+}
+
+impl ContactError {
+    /// True for numerical failures (exit code 1).
+    pub fn is_numerical(&self) -> bool {
+        matches!(self, ContactError::NoConvergence { .. } | ContactError::NonFinite { .. } | ContactError::Numerical(_))
+    }
+}

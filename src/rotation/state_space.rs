@@ -83,25 +83,78 @@ impl RotatingModel {
         })
     }
 
-    /// Eigenvalues and eigenvectors of A(Ω).
+    /// Per-mode scale `w_k` of the balanced state `y = [W η; η̇]`: ω_k, floored at
+    /// 1e-3 of the largest (rigid modes).
+    fn balance(&self) -> Vec<f64> {
+        let wmax = self.omega_k.iter().cloned().fold(1.0, f64::max);
+        self.omega_k.iter().map(|&w| w.max(1e-3 * wmax)).collect()
+    }
+
+    /// The balanced state matrix `A_b = T⁻¹ A T`, `T = diag(W⁻¹, I)`: `[[0, W], [−K W⁻¹, −C]]`.
+    /// A(Ω) itself mixes entries of size 1 and ω_max² (1e8 and more), so an eigen-solver's
+    /// backward error ε‖A‖ would put spurious real parts of ~1e-7 on undamped roots; balanced,
+    /// ‖A_b‖ ≈ ω_max and the roots are accurate to ε ω_max.
+    fn balanced_state_matrix(&self, omega: f64) -> Mat<f64> {
+        let m = self.m();
+        let mm = self.matrices(omega);
+        let w = self.balance();
+        Mat::from_fn(2 * m, 2 * m, |i, j| match (i < m, j < m) {
+            (true, true) => 0.0,
+            (true, false) => {
+                if j - m == i {
+                    w[i]
+                } else {
+                    0.0
+                }
+            }
+            (false, true) => -mm.K[(i - m, j)] / w[j],
+            (false, false) => -mm.C[(i - m, j - m)],
+        })
+    }
+
+    /// Eigenvalues and eigenvectors of A(Ω) (computed on the balanced matrix; the vectors are
+    /// returned for the state x = [η; η̇]).
     pub fn eigen(&self, omega: f64) -> Result<StateEigen, RotationError> {
-        let a = self.state_matrix(omega);
+        let a = self.balanced_state_matrix(omega);
         let e = a.eigen().map_err(|_| RotationError::Eigen { omega_rad_per_s: omega })?;
         let n = a.nrows();
+        let m = self.m();
         let values: Vec<c64> = (0..n).map(|i| e.S()[i]).collect();
         if values.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(RotationError::Eigen { omega_rad_per_s: omega });
         }
-        Ok(StateEigen { values, vectors: e.U().to_owned() })
+        let w = self.balance();
+        let u = e.U();
+        let vectors = Mat::from_fn(n, n, |i, j| if i < m { u[(i, j)] / w[i] } else { u[(i, j)] });
+        Ok(StateEigen { values, vectors })
     }
 
-    /// Eigenvalues of A(Ω) only.
+    /// Eigenvalues of A(Ω) only (balanced, as [`RotatingModel::eigen`]).
     pub fn eigenvalues(&self, omega: f64) -> Result<Vec<c64>, RotationError> {
-        let a = self.state_matrix(omega);
+        let a = self.balanced_state_matrix(omega);
         let v = a.eigenvalues().map_err(|_| RotationError::Eigen { omega_rad_per_s: omega })?;
         if v.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(RotationError::Eigen { omega_rad_per_s: omega });
         }
         Ok(v)
     }
+
+    /// The first critical (standing-wave) spin |Ω_c|, rad/s: the smallest |Ω| at which the
+    /// undamped stiffness `V + Ω²S₂` becomes singular, i.e. a backward-travelling branch
+    /// reaches 0 Hz in the fixed frame (for radial ring modes, min ω_n/n). From the pencil
+    /// `V x = μ (−S₂) x`: `Ω_c² = 1/ν_max` with ν the eigenvalues of `V^{-1/2}(−S₂)V^{-1/2}`.
+    /// `None` when the model has rigid modes (V singular) or S₂ = 0.
+    pub fn critical_spin_rad_per_s(&self) -> Option<f64> {
+        let m = self.m();
+        let wmax = self.omega_k.iter().cloned().fold(0.0, f64::max);
+        if self.omega_k.iter().any(|&w| w <= 1e-6 * wmax) {
+            return None;
+        }
+        let s2 = &self.ops.S2;
+        let q = Mat::from_fn(m, m, |i, j| -s2[(i, j)] / (self.omega_k[i] * self.omega_k[j]));
+        let (nu, _) = crate::linalg::symmetric_eigen(q.as_ref()).ok()?;
+        let nu_max = nu.iter().cloned().fold(0.0, f64::max);
+        (nu_max > 0.0).then(|| 1.0 / nu_max.sqrt())
+    }
+
 }

@@ -1,0 +1,184 @@
+//! `rolltyre simulate [SCENARIO.toml]` and `rolltyre scenario --print-default`.
+
+use crate::contact::scenario::{Scenario, DEFAULT_SCENARIO};
+use crate::contact::simulate::Simulation;
+use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
+use crate::output::hub::{plot_hub, summarise, write_hub_csv, Summary};
+use crate::Error;
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set by SIGINT; the time loop polls it and stops cleanly.
+pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_sigint(_: libc::c_int) {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+}
+
+fn install_sigint() {
+    #[cfg(unix)]
+    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// Scenario file (TOML); without it the embedded default runs (`rolltyre scenario
+    /// --print-default` shows it).
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario field: key=value, dotted for tables (contact.window_deg=30).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Record a point at the full sample rate: NODE:DIR (DIR: x, y, z, radial, tangential).
+    #[arg(long = "probe", value_name = "NODE:DIR")]
+    pub probe: Vec<String>,
+    /// Output directory.
+    #[arg(short = 'o', long, default_value = "out")]
+    pub output: PathBuf,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Print the embedded default scenario, a documented template.
+    #[arg(long)]
+    pub print_default: bool,
+}
+
+pub fn run_scenario(a: ScenarioArgs) -> Result<(), Error> {
+    if !a.print_default {
+        return Err(Error::Usage("scenario: nothing to do (try --print-default)".into()));
+    }
+    print!("{DEFAULT_SCENARIO}");
+    Ok(())
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Output(crate::output::OutputError::Io { path: path.to_path_buf(), source })
+}
+
+pub fn run(a: SimulateArgs) -> Result<(), Error> {
+    let mut sets = a.set.clone();
+    if !a.probe.is_empty() {
+        let list = a.probe.iter().map(|p| format!("\"{p}\"")).collect::<Vec<_>>().join(", ");
+        sets.push(format!("output.probes=[{list}]"));
+    }
+    let scenario = match &a.scenario {
+        Some(p) => Scenario::load(p, &sets)?,
+        None => Scenario::default_with(&sets)?,
+    };
+    let sim = Simulation::prepare(scenario)?;
+    for w in &sim.warnings {
+        eprintln!("rolltyre: warning: {w}");
+    }
+    std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
+    install_sigint();
+    let tty = std::io::stderr().is_terminal();
+    let t_end = sim.scenario.duration_s;
+    let wall = std::time::Instant::now();
+    let out = sim.run(Some(&INTERRUPTED), |t| {
+        if tty {
+            let rtf = t / wall.elapsed().as_secs_f64().max(1e-9);
+            eprint!("\r  t = {t:.4} / {t_end} s   real-time factor {rtf:.2}   ");
+        }
+    })?;
+    if tty {
+        eprintln!();
+    }
+    let summary = summarise(&sim, &out);
+    write_outputs(&sim, &out, &summary, &a.output)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary).unwrap());
+    } else {
+        print_summary(&summary, &a.output);
+    }
+    if out.cut_short_at_s.is_some() {
+        eprintln!("rolltyre: interrupted at t = {:.6} s; outputs hold what was finished", out.cut_short_at_s.unwrap());
+        std::process::exit(130);
+    }
+    Ok(())
+}
+
+fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path) -> Result<(), Error> {
+    let sc = &sim.scenario;
+    crate::fsutil::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
+    if sc.output.csv {
+        write_hub_csv(&dir.join("hub.csv"), &out.records)?;
+    }
+    let json = serde_json::to_vec_pretty(s).unwrap();
+    crate::fsutil::atomic_write(&dir.join("summary.json"), &json).map_err(io(dir))?;
+    if !sim.probe_labels.is_empty() {
+        let path = dir.join("probes.csv");
+        let np = sim.probe_labels.len();
+        let mut text = String::from("t_s");
+        for l in &sim.probe_labels {
+            text.push_str(&format!(",u_m@{}", l.replace(':', "_")));
+        }
+        text.push('\n');
+        for (n, r) in out.records.iter().enumerate() {
+            text.push_str(&format!("{:.9}", r.t_s));
+            for p in 0..np {
+                text.push_str(&format!(",{:.9e}", out.probes[n * np + p]));
+            }
+            text.push('\n');
+        }
+        crate::fsutil::atomic_write(&path, text.as_bytes()).map_err(io(&path))?;
+    }
+    if let Some(fr) = &out.frames {
+        let base = &sim.base;
+        let (nf, m, nd) = (fr.t_s.len(), base.n_modes(), base.n_dofs());
+        let mut u = vec![0.0; nf * nd];
+        for f in 0..nf {
+            for i in 0..nd {
+                u[f * nd + i] = (0..m).map(|k| base.phi[(i, k)] * fr.eta[f * m + k]).sum();
+            }
+        }
+        let members = vec![
+            ("t_s".to_string(), Member::Array(NpyArray::f64(vec![nf], fr.t_s.clone()))),
+            ("eta".to_string(), Member::Array(NpyArray::f64(vec![nf, m], fr.eta.clone()))),
+            ("u_m".to_string(), Member::Array(NpyArray::f64(vec![nf, nd], u))),
+            ("dof_node".to_string(), Member::Array(NpyArray::i64(vec![nd], base.dofs.iter().map(|d| d.node as i64).collect()))),
+            ("dof_kind".to_string(), Member::Array(NpyArray::i64(vec![nd], base.dofs.iter().map(|d| d.kind.code()).collect()))),
+        ];
+        let path = dir.join("response.npz");
+        crate::fsutil::atomic_write(&path, &to_npz_bytes(&members)).map_err(io(&path))?;
+    }
+    if sc.output.plots {
+        plot_hub(dir, &out.records, sc.sample_rate_hz, &format!("{} at {} km/h", sim.base.name, sc.speed_kmh))?;
+    }
+    Ok(())
+}
+
+fn print_summary(s: &Summary, dir: &Path) {
+    println!("{} at {} km/h (Ω = {:.3} rad/s), {} solver, {} formulation", s.tyre, s.speed_kmh, s.spin_rad_per_s, s.solver, s.formulation);
+    println!(
+        "static: load {:.2} N, hub height {:.6} m, {} of {} points in contact",
+        s.static_load_n, s.static_hub_height_m, s.static_points_in_contact, s.contact_points
+    );
+    println!("{} steps of {:.3e} s ({} s simulated)", s.steps, 1.0 / s.sample_rate_hz, s.duration_s);
+    println!("hub wrench (ISO 8855, tyre on hub):        mean       RMS fluct.");
+    for (name, st) in [("Fx N", s.fx_n), ("Fy N", s.fy_n), ("Fz N", s.fz_n), ("Mx N·m", s.mx_nm), ("My N·m", s.my_nm), ("Mz N·m", s.mz_nm)] {
+        println!("  {name:<8} {:>16.6} {:>16.6}", st.mean, st.rms_fluctuation);
+    }
+    println!("peak contact force {:.2} N, mean contact length {:.4} m", s.peak_contact_force_n, s.mean_contact_length_m);
+    println!(
+        "rolling resistance: moment {:.4} N·m, force {:.4} N, coefficient {:.5}",
+        s.rolling_resistance_moment_nm, s.rolling_resistance_force_n, s.rolling_resistance_coefficient
+    );
+    println!(
+        "Newton: {:.2} iterations per step (max {}), worst residual {:.2e} N; momentum check {:.2e}",
+        s.newton_iterations_mean, s.newton_iterations_max, s.newton_worst_residual_n, s.momentum_check_rel
+    );
+    if let Some(v) = s.critical_speed_kmh {
+        println!("first critical speed {v:.1} km/h");
+    }
+    println!("wall time {:.2} s, real-time factor {:.2}", s.wall_time_s, s.real_time_factor);
+    println!("outputs in {}", dir.display());
+}

@@ -1,0 +1,344 @@
+//! Scenario files (TOML): what to roll, how fast, over what, for how long.
+//!
+//! `rolltyre scenario --print-default` prints [`DEFAULT_SCENARIO`], the documented template;
+//! `--set key=value` (dotted for tables: `contact.window_deg=30`) overrides any field.
+
+use super::ContactError;
+use crate::modal_base::Damping;
+use crate::road::RoadSpec;
+use crate::rotation::Formulation;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The embedded default scenario: the main job of `rolltyre simulate` with no file.
+pub const DEFAULT_SCENARIO: &str = r#"# rolltyre scenario (TOML). Units are in the names; every field is documented here.
+
+# Tyre: a built-in model (ring-fe-foundation, ring-analytic, ring-fe), a model .toml file or a
+# saved .npz modal base (paths relative to this file).
+tyre = "ring-fe-foundation"
+# Eulerian derivative: "inertial" (default, Coriolis and centrifugal terms kept) or "paper".
+formulation = "inertial"
+# Damping override (omit to use the model's own): { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 },
+# { kind = "modal", ratio = 0.02 } or { kind = "none" }.
+# damping = { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 }
+
+# Forward speed, km/h (Ω = −v/r).
+speed_kmh = 60.0
+# Vertical load, N (the static preload finds the hub height), or give hub_height_m instead.
+load_n = 3500.0
+# hub_height_m = 0.2975
+
+# Road: a file (.csv, .txt, .erd, .crg, .road.toml; relative to this file) or an inline
+# composition as in a .road.toml. Default: 2 m level lead-in, then 40 m of ISO 8608 class C
+# (seed 1) in the band 1–50 cycles/m (wavelengths 2 cm to 1 m: 17–830 Hz at 60 km/h). Longer
+# wavelengths are left out because the hub is guided at a fixed height: a suspension would
+# follow them, and with them a class C road changes the load by several kN over 10 m.
+road = { spacing_m = 0.005, lead_in_m = 2.0, section = [{ kind = "iso8608", class = "C", length_m = 40.0, seed = 1, band_cycles_per_m = [1.0, 50.0] }] }
+# Lateral position of the tyre's centre plane on a 3D road, m (+ right).
+road_offset_m = 0.0
+# Road coordinate of the hub at t = 0, m. Default: the start of the road plus the patch's
+# half-length, so the whole patch is on the road.
+# road_start_m = 1.0
+
+# Simulated time, s, and time step as a sample rate, Hz.
+duration_s = 1.0
+sample_rate_hz = 20000.0
+# Solver path: "modal" (exact first-order hold of the diagonalised modal model) or "green".
+solver = "modal"
+# Above 90 % of the first critical (standing-wave) speed the program warns; at or above it, it
+# refuses unless this is true.
+allow_supercritical = false
+
+[contact]
+# Contact points: the tread candidates within ±window_deg of the bottom of the tyre (±36°: 41
+# points on the 200-element ring; its patch at 3.5 kN spans about ±19°).
+window_deg = 36.0
+# Penalty law F = k max(0, δ)^γ per contact point: k in N/m^γ, γ = exponent ≥ 1.
+stiffness_n_per_m = 1.0e6
+exponent = 1.0
+# Road height seen by a point: "point", "average" (mean over its footprint) or "envelope" (max).
+footprint = "average"
+# Lateral half-width of each point's footprint, m (0 for a ring; the tread width for 3D).
+footprint_half_width_m = 0.0
+# Newton on the active set: converged when max |F − p(δ)| ≤ newton_tol_n; at most
+# newton_max_iter iterations, else the run stops with an error naming the time.
+newton_tol_n = 1.0e-6
+newton_max_iter = 50
+
+[output]
+# Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
+csv = true
+plots = true
+# Full-tyre response u = Φη at every DOF, frames per second (0 = none): response.npz.
+frame_rate_hz = 0.0
+# Points recorded at the full sample rate, as NODE:DIR (DIR: x, y, z, radial, tangential).
+probes = []
+"#;
+
+/// Which implicit contact path to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverPath {
+    Modal,
+    Green,
+}
+
+/// A road reference: a file path or an inline composition.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum RoadRef {
+    Path(String),
+    #[serde(skip_serializing)]
+    Inline(Box<RoadSpecToml>),
+}
+
+/// An inline road kept as TOML (parsed by the road stage, which reports its errors).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(transparent)]
+pub struct RoadSpecToml(pub toml::Table);
+
+/// Footprint sampling mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Footprint {
+    Point,
+    Average,
+    Envelope,
+}
+
+/// `[contact]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactParams {
+    pub window_deg: f64,
+    pub stiffness_n_per_m: f64,
+    pub exponent: f64,
+    pub footprint: Footprint,
+    #[serde(default)]
+    pub footprint_half_width_m: f64,
+    pub newton_tol_n: f64,
+    pub newton_max_iter: usize,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputParams {
+    pub csv: bool,
+    pub plots: bool,
+    pub frame_rate_hz: f64,
+    pub probes: Vec<String>,
+}
+
+/// A scenario. Every field is documented in [`DEFAULT_SCENARIO`].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub tyre: String,
+    #[serde(default)]
+    pub formulation: Formulation,
+    #[serde(default)]
+    pub damping: Option<Damping>,
+    pub speed_kmh: f64,
+    #[serde(default)]
+    pub load_n: Option<f64>,
+    #[serde(default)]
+    pub hub_height_m: Option<f64>,
+    pub road: RoadRef,
+    #[serde(default)]
+    pub road_offset_m: f64,
+    #[serde(default)]
+    pub road_start_m: Option<f64>,
+    pub duration_s: f64,
+    pub sample_rate_hz: f64,
+    pub solver: SolverPath,
+    #[serde(default)]
+    pub allow_supercritical: bool,
+    pub contact: ContactParams,
+    pub output: OutputParams,
+    /// Directory that relative paths are resolved against (not a TOML field).
+    #[serde(skip)]
+    pub base_dir: PathBuf,
+    /// Where the scenario came from, for messages (not a TOML field).
+    #[serde(skip)]
+    pub source: PathBuf,
+    /// The final TOML text (after overrides), for logs and reproducibility.
+    #[serde(skip)]
+    pub text: String,
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+/// Apply `key=value` overrides (dotted keys into tables; values parsed as TOML, else strings).
+pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
+    for s in sets {
+        let (key, value) = s
+            .split_once('=')
+            .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': expected key=value (dotted keys for tables)")))?;
+        let key = key.trim();
+        let value = value.trim();
+        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+            Ok(mut t) => t.remove("v").unwrap(),
+            Err(_) => toml::Value::String(value.to_string()),
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(ContactError::Invalid(format!("--set '{s}': empty key component")));
+        }
+        let mut t = &mut *table;
+        for p in &parts[..parts.len() - 1] {
+            let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            t = entry
+                .as_table_mut()
+                .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': '{p}' is not a table")))?;
+        }
+        t.insert(parts[parts.len() - 1].to_string(), parsed);
+    }
+    Ok(())
+}
+
+impl Scenario {
+    /// Parse a scenario from TOML text, apply overrides, validate the fields that need no
+    /// model (the rest is checked when the run is prepared, before any time step).
+    pub fn from_toml(text: &str, source: &Path, base_dir: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+        let err = |message: String| ContactError::Scenario { path: source.to_path_buf(), message };
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| {
+            err(match e.span() {
+                Some(s) => format!("line {}: {}", line_of(text, s.start), e.message().trim()),
+                None => e.message().trim().to_string(),
+            })
+        })?;
+        // Missing [contact]/[output] entries take the defaults, field by field.
+        let defaults: toml::Table = toml::from_str(DEFAULT_SCENARIO).expect("default scenario parses");
+        for sect in ["contact", "output"] {
+            let d = defaults[sect].as_table().unwrap().clone();
+            let entry = table.entry(sect.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let Some(t) = entry.as_table_mut() {
+                for (k, v) in d {
+                    t.entry(k).or_insert(v);
+                }
+            }
+        }
+        for key in ["solver", "sample_rate_hz", "duration_s"] {
+            if !table.contains_key(key) {
+                table.insert(key.to_string(), defaults[key].clone());
+            }
+        }
+        apply_overrides(&mut table, sets)?;
+        let final_text = toml::to_string(&table).unwrap_or_default();
+        let mut sc: Scenario = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| err(e.message().trim().to_string()))?;
+        sc.base_dir = base_dir.to_path_buf();
+        sc.source = source.to_path_buf();
+        sc.text = final_text;
+        sc.check()?;
+        Ok(sc)
+    }
+
+    /// The embedded default, with overrides.
+    pub fn default_with(sets: &[String]) -> Result<Scenario, ContactError> {
+        Scenario::from_toml(DEFAULT_SCENARIO, Path::new("<default scenario>"), Path::new("."), sets)
+    }
+
+    /// Read a scenario file.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+        let bytes = std::fs::read(path).map_err(|e| ContactError::Scenario { path: path.to_path_buf(), message: e.to_string() })?;
+        let text = String::from_utf8(bytes).map_err(|e| ContactError::Scenario {
+            path: path.to_path_buf(),
+            message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+        })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Scenario::from_toml(&text, path, &dir, sets)
+    }
+
+    fn field(&self, field: &str, message: String) -> ContactError {
+        ContactError::Field { path: self.source.clone(), field: field.to_string(), message }
+    }
+
+    /// Field checks that need no model.
+    pub fn check(&self) -> Result<(), ContactError> {
+        let finite = |name: &str, v: f64| -> Result<(), ContactError> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(self.field(name, format!("must be a finite number, got {v}")))
+            }
+        };
+        let positive = |name: &str, v: f64| -> Result<(), ContactError> {
+            finite(name, v)?;
+            if v > 0.0 {
+                Ok(())
+            } else {
+                Err(self.field(name, format!("must be > 0, got {v}")))
+            }
+        };
+        finite("speed_kmh", self.speed_kmh)?;
+        if self.speed_kmh < 0.0 {
+            return Err(self.field("speed_kmh", format!("must be ≥ 0 (forward travel), got {}", self.speed_kmh)));
+        }
+        match (self.load_n, self.hub_height_m) {
+            (Some(_), Some(_)) => return Err(self.field("load_n", "give load_n or hub_height_m, not both".into())),
+            (None, None) => return Err(self.field("load_n", "give load_n (N) or hub_height_m (m)".into())),
+            (Some(l), None) => positive("load_n", l)?,
+            (None, Some(h)) => finite("hub_height_m", h)?,
+        }
+        finite("road_offset_m", self.road_offset_m)?;
+        if let Some(s) = self.road_start_m {
+            finite("road_start_m", s)?;
+        }
+        positive("duration_s", self.duration_s)?;
+        positive("sample_rate_hz", self.sample_rate_hz)?;
+        if self.duration_s * self.sample_rate_hz > 1e8 {
+            return Err(self.field("duration_s", "duration × sample rate exceeds 1e8 steps".into()));
+        }
+        let c = &self.contact;
+        positive("contact.window_deg", c.window_deg)?;
+        if c.window_deg >= 90.0 {
+            return Err(self.field("contact.window_deg", format!("must be < 90, got {}", c.window_deg)));
+        }
+        positive("contact.stiffness_n_per_m", c.stiffness_n_per_m)?;
+        finite("contact.exponent", c.exponent)?;
+        if !(1.0..=3.0).contains(&c.exponent) {
+            return Err(self.field("contact.exponent", format!("must lie in [1, 3], got {}", c.exponent)));
+        }
+        finite("contact.footprint_half_width_m", c.footprint_half_width_m)?;
+        if c.footprint_half_width_m < 0.0 {
+            return Err(self.field("contact.footprint_half_width_m", "must be ≥ 0".into()));
+        }
+        positive("contact.newton_tol_n", c.newton_tol_n)?;
+        if c.newton_max_iter == 0 {
+            return Err(self.field("contact.newton_max_iter", "must be ≥ 1".into()));
+        }
+        finite("output.frame_rate_hz", self.output.frame_rate_hz)?;
+        if self.output.frame_rate_hz < 0.0 || self.output.frame_rate_hz > self.sample_rate_hz {
+            return Err(self.field("output.frame_rate_hz", format!("must lie in [0, sample_rate_hz], got {}", self.output.frame_rate_hz)));
+        }
+        if let Some(Damping::Modal { ratio }) = &self.damping {
+            finite("damping.ratio", *ratio)?;
+        }
+        Ok(())
+    }
+
+    /// Resolve a path given in the scenario against its directory.
+    pub fn resolve(&self, p: &str) -> PathBuf {
+        let path = Path::new(p);
+        if path.is_absolute() {
+            path.to_path_buf()
+        } else {
+            self.base_dir.join(path)
+        }
+    }
+
+    /// The road spec, for inline roads.
+    pub fn inline_road(&self) -> Option<Result<RoadSpec, ContactError>> {
+        match &self.road {
+            RoadRef::Inline(t) => Some(
+                toml::Value::Table(t.0.clone())
+                    .try_into::<RoadSpec>()
+                    .map_err(|e| self.field("road", e.message().trim().to_string())),
+            ),
+            RoadRef::Path(_) => None,
+        }
+    }
+}

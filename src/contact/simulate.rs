@@ -1,0 +1,469 @@
+//! The orchestrator of one rolling run: [`Simulation::prepare`] validates the scenario against
+//! the model and the road and builds everything (contact points, static preload, the
+//! discretised modal model) before any time step; [`Simulation::run`] steps it.
+
+use super::foh::{re_dot, FohModal};
+use super::newton::Newton;
+use super::preload::{solve_static, StaticState, Target};
+use super::scenario::{Footprint, RoadRef, Scenario, SolverPath};
+use super::{ContactError, ContactPoints, PenaltyLaw};
+use crate::modal_base::{load_model, Damping, DofKind, ModalBase};
+use crate::road::{compose_road, load_road, FootprintMode, Road};
+use crate::rotation::{DerivativeMethod, RotatingModel};
+use crate::units::{e1_to_iso8855, kmh_to_m_per_s, rad_per_s_to_hz, spin_rad_per_s};
+use crate::Error;
+use faer::c64;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// One output sample (t > 0), ISO 8855 axes, force and moment of the tyre on the hub.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HubRecord {
+    pub t_s: f64,
+    /// [fx, fy, fz] N and [mx, my, mz] N·m, from the rim reactions.
+    pub wrench: [f64; 6],
+    /// Total normal contact force, N (≥ 0).
+    pub contact_force_n: f64,
+    /// Extent along x of the points in contact (plus one spacing), m.
+    pub contact_length_m: f64,
+    pub points_in_contact: usize,
+    pub newton_iterations: usize,
+    /// Vertical force (ISO Z) from the momentum balance, N: the check on `wrench[2]`.
+    pub fz_momentum_n: f64,
+    /// Longitudinal force (ISO X) from the momentum balance, N.
+    pub fx_momentum_n: f64,
+}
+
+/// Full-tyre response frames: modal coordinates at the frame rate (u = Φ η).
+#[derive(Debug, Clone)]
+pub struct Frames {
+    pub t_s: Vec<f64>,
+    /// frames × m, row-major.
+    pub eta: Vec<f64>,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    pub records: Vec<HubRecord>,
+    /// Contact forces per point at every step (steps × Nc), for the logs.
+    pub forces: Vec<f64>,
+    pub frames: Option<Frames>,
+    /// Probe displacements (steps × probes), m.
+    pub probes: Vec<f64>,
+    /// Simulated time where the run was cut short (interrupt), if it was.
+    pub cut_short_at_s: Option<f64>,
+    pub newton_total: usize,
+    pub newton_max: usize,
+    pub newton_worst_residual_n: f64,
+    pub wall_s: f64,
+}
+
+/// A prepared run.
+pub struct Simulation {
+    pub scenario: Scenario,
+    pub base: ModalBase,
+    pub model: RotatingModel,
+    pub points: ContactPoints,
+    pub law: PenaltyLaw,
+    pub damping: Damping,
+    pub speed_m_per_s: f64,
+    pub omega_rad_per_s: f64,
+    pub dt_s: f64,
+    pub n_steps: usize,
+    pub road: Road,
+    /// Road coordinate of the hub at t = 0, m.
+    pub s0_m: f64,
+    pub statics: StaticState,
+    pub foh: FohModal,
+    pub critical_speed_kmh: Option<f64>,
+    pub highest_frequency_hz: f64,
+    pub warnings: Vec<String>,
+    pub probe_labels: Vec<String>,
+    footprint: FootprintMode,
+    half_length_m: f64,
+    rim_rows: Vec<Vec<c64>>,
+    mom_rows: [Vec<c64>; 2],
+    mom_force: [Vec<f64>; 2],
+    probe_rows: Vec<Vec<c64>>,
+}
+
+fn field(sc: &Scenario, name: &str, message: String) -> Error {
+    Error::Contact(ContactError::Field { path: sc.source.clone(), field: name.into(), message })
+}
+
+/// Parse NODE:DIR into a row over the DOFs.
+fn probe_row(base: &ModalBase, spec: &str) -> Result<Vec<(usize, f64)>, String> {
+    let (node, dir) = spec.split_once(':').ok_or_else(|| format!("probe '{spec}': expected NODE:DIR"))?;
+    let node: usize = node.trim().parse().map_err(|_| format!("probe '{spec}': NODE must be a node index"))?;
+    if node >= base.nodes.len() {
+        return Err(format!("probe '{spec}': node {node} out of range (0..{})", base.nodes.len()));
+    }
+    let map = base.dof_map();
+    let get = |k: DofKind| map[node][k.code() as usize];
+    let p = base.nodes_undeformed[node];
+    let th = p[1].atan2(p[0]);
+    let (c, s) = (th.cos(), th.sin());
+    let mut row = Vec::new();
+    let mut add = |k: DofKind, w: f64| {
+        if let Some(r) = get(k) {
+            row.push((r, w));
+        }
+    };
+    match dir.trim() {
+        "x" => add(DofKind::Ux, 1.0),
+        "y" => add(DofKind::Uy, 1.0),
+        "z" | "lateral" => add(DofKind::Uz, 1.0),
+        "radial" => {
+            add(DofKind::Ux, c);
+            add(DofKind::Uy, s);
+            add(DofKind::Radial, 1.0);
+        }
+        "tangential" => {
+            add(DofKind::Ux, -s);
+            add(DofKind::Uy, c);
+        }
+        d => return Err(format!("probe '{spec}': unknown direction '{d}' (x, y, z, radial, tangential)")),
+    }
+    if row.is_empty() {
+        return Err(format!("probe '{spec}': node {node} has no DOF in that direction"));
+    }
+    Ok(row)
+}
+
+impl Simulation {
+    /// Validate and build everything before the first step.
+    pub fn prepare(scenario: Scenario) -> Result<Simulation, Error> {
+        let sc = scenario;
+        if sc.solver == SolverPath::Green {
+            return Err(field(&sc, "solver", "the Green's-function path is not available yet in this build; use \"modal\"".into()));
+        }
+        let tyre = if sc.tyre.ends_with(".toml") || sc.tyre.ends_with(".npz") {
+            sc.resolve(&sc.tyre).to_string_lossy().into_owned()
+        } else {
+            sc.tyre.clone()
+        };
+        let base = load_model(&tyre)?;
+        let wmax = base.omega_rad_per_s.iter().cloned().fold(0.0, f64::max);
+        if let Some(k) = base.omega_rad_per_s.iter().position(|&w| w < 1e-4 * wmax) {
+            return Err(field(
+                &sc,
+                "tyre",
+                format!("'{}' has a rigid-body mode (mode {k}, {:.3e} Hz): the tyre has no static support; use a model on a foundation (e.g. ring-fe-foundation)", base.name, rad_per_s_to_hz(base.omega_rad_per_s[k])),
+            ));
+        }
+        let damping = sc.damping.clone().unwrap_or_else(|| base.damping.clone());
+        let model = RotatingModel::new(&base, sc.formulation, &damping, DerivativeMethod::Auto)?;
+        let road = match &sc.road {
+            RoadRef::Path(p) => load_road(&sc.resolve(p))?,
+            RoadRef::Inline(_) => compose_road(&sc.inline_road().unwrap()?)?,
+        };
+        let points = ContactPoints::window(&base, sc.contact.window_deg.to_radians())?;
+        let law = PenaltyLaw { stiffness: sc.contact.stiffness_n_per_m, exponent: sc.contact.exponent };
+        let v = kmh_to_m_per_s(sc.speed_kmh);
+        let omega = spin_rad_per_s(v, base.rolling_radius_m);
+        let dt = 1.0 / sc.sample_rate_hz;
+        let n_steps = (sc.duration_s * sc.sample_rate_hz).round() as usize;
+        let mut warnings = Vec::new();
+
+        // Critical speed.
+        let critical = model.critical_spin_rad_per_s().map(|w| crate::units::m_per_s_to_kmh(w * base.rolling_radius_m));
+        if let Some(vc) = critical {
+            if sc.speed_kmh >= vc && !sc.allow_supercritical {
+                return Err(field(
+                    &sc,
+                    "speed_kmh",
+                    format!("{} km/h is at or above the first critical (standing-wave) speed {vc:.1} km/h of this tyre; set allow_supercritical = true to run anyway", sc.speed_kmh),
+                ));
+            }
+            if sc.speed_kmh >= 0.9 * vc {
+                warnings.push(format!(
+                    "{} km/h is {:.0} % of the first critical (standing-wave) speed {vc:.1} km/h",
+                    sc.speed_kmh,
+                    100.0 * sc.speed_kmh / vc
+                ));
+            }
+        }
+        // Time step against the highest kept mode.
+        let ev = model.eigenvalues(omega)?;
+        let fmax = ev.iter().map(|z| rad_per_s_to_hz(z.im.abs())).fold(0.0, f64::max);
+        if sc.sample_rate_hz < 2.0 * fmax {
+            return Err(field(
+                &sc,
+                "sample_rate_hz",
+                format!("{} Hz is too coarse for the highest kept mode at this speed ({fmax:.1} Hz): use > {:.0} Hz or fewer modes", sc.sample_rate_hz, 2.0 * fmax),
+            ));
+        }
+        if ev.iter().any(|z| z.re > 1e-9 * z.norm().max(1.0)) {
+            warnings.push("the rolling model has growing (unstable) modes at this speed".into());
+        }
+        // Road coverage.
+        let half_length = 0.5 * points.spacing_m;
+        let (xmin, xmax) = (points.x_m[0], points.x_m[points.len() - 1]);
+        let (r0, r1) = road.s_range_m();
+        let s0 = sc.road_start_m.unwrap_or(r0 - xmin + half_length);
+        let need_lo = s0 + xmin - half_length;
+        let need_hi = s0 + v * sc.duration_s + xmax + half_length;
+        if need_lo < r0 - 1e-9 || need_hi > r1 + 1e-9 {
+            return Err(field(
+                &sc,
+                "road",
+                format!("the road covers s = {r0:.3}..{r1:.3} m but the run needs {need_lo:.3}..{need_hi:.3} m (speed × duration plus the patch)"),
+            ));
+        }
+        if let Some((z0, z1)) = road.z_range_m() {
+            let zl = sc.road_offset_m + points.z_m.iter().cloned().fold(f64::INFINITY, f64::min) - sc.contact.footprint_half_width_m;
+            let zh = sc.road_offset_m + points.z_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + sc.contact.footprint_half_width_m;
+            if zl < z0 - 1e-9 || zh > z1 + 1e-9 {
+                return Err(field(&sc, "road_offset_m", format!("the tyre spans z = {zl:.3}..{zh:.3} m but the road only {z0:.3}..{z1:.3} m")));
+            }
+        }
+        let footprint = match sc.contact.footprint {
+            Footprint::Point => FootprintMode::Point,
+            Footprint::Average => FootprintMode::Average,
+            Footprint::Envelope => FootprintMode::Envelope,
+        };
+        let mut newton = Newton::new(points.len(), sc.contact.newton_tol_n, sc.contact.newton_max_iter);
+        let ground: Vec<f64> = (0..points.len())
+            .map(|i| {
+                road.footprint_height_m(s0 + points.x_m[i], sc.road_offset_m + points.z_m[i], half_length, sc.contact.footprint_half_width_m, footprint)
+                    - points.y_m[i]
+            })
+            .collect();
+        let k = model.matrices(omega).K;
+        let target = match (sc.load_n, sc.hub_height_m) {
+            (Some(l), _) => Target::Load(l),
+            (None, Some(h)) => Target::HubHeight(h),
+            _ => unreachable!("checked by Scenario::check"),
+        };
+        let mut statics = solve_static(&k, &points.rows, &ground, &law, target, &mut newton)?;
+        let foh = FohModal::new(&model, omega, &points.rows, dt)?;
+        // Refine the forces at that hub height with the discretised model's own static
+        // compliance (equal to C K⁻¹ Cᵀ up to round-off, which a stiff penalty amplifies), so
+        // that the first step starts exactly at its fixed point.
+        let nc = points.len();
+        let mut hf = faer::Mat::<f64>::zeros(nc, nc);
+        let mut col = vec![0.0; nc];
+        for j in 0..nc {
+            let mut e = vec![0.0; nc];
+            e[j] = 1.0;
+            foh.static_response(&e, &mut col);
+            for i in 0..nc {
+                hf[(i, j)] = col[i];
+            }
+        }
+        let g: Vec<f64> = ground.iter().map(|y| y - statics.hub_height_m).collect();
+        let st = newton.solve(&law, &g, &hf, &mut statics.forces_n);
+        if !st.converged {
+            return Err(ContactError::Numerical(format!("static refinement did not converge ({st:?})")).into());
+        }
+        statics.total_n = statics.forces_n.iter().sum();
+        let x0 = foh.to_state(&foh.fixed_point(&statics.forces_n));
+        statics.eta = x0[..base.n_modes()].to_vec();
+
+        // Output rows over the state x = [η; η̇].
+        let m = base.n_modes();
+        let (alpha, beta) = match damping {
+            Damping::Rayleigh { alpha_per_s, beta_s } => (alpha_per_s, beta_s),
+            _ => (0.0, 0.0),
+        };
+        if matches!(damping, Damping::Modal { .. }) {
+            warnings.push("modal damping: the momentum-balance check ignores damping forces".into());
+        }
+        let rim_rows: Vec<Vec<c64>> = match &base.rim_reaction {
+            Some(r) => (0..6)
+                .map(|row| {
+                    let q: Vec<f64> = (0..2 * m).map(|j| if j < m { r[(row, j)] } else { beta * r[(row, j - m)] }).collect();
+                    foh.state_row(&q)
+                })
+                .collect(),
+            None => {
+                warnings.push(format!("model '{}' has no rim reactions: the hub wrench comes from the momentum balance", base.name));
+                Vec::new()
+            }
+        };
+        let mats = model.matrices(omega);
+        let mut mom_rows: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+        let mut mom_force: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for (ax, kind) in [DofKind::Ux, DofKind::Uy].into_iter().enumerate() {
+            let t: Vec<f64> = base.dofs.iter().map(|d| if d.kind == kind { 1.0 } else { 0.0 }).collect();
+            let mt = base.mass.mul_vec(&t);
+            let gamma: Vec<f64> = (0..m).map(|k| (0..base.n_dofs()).map(|i| base.phi[(i, k)] * mt[i]).sum()).collect();
+            let q: Vec<f64> = (0..2 * m)
+                .map(|j| {
+                    if j < m {
+                        (0..m).map(|i| gamma[i] * mats.K[(i, j)]).sum()
+                    } else {
+                        let jj = j - m;
+                        (0..m).map(|i| gamma[i] * mats.C[(i, jj)]).sum::<f64>() - alpha * gamma[jj]
+                    }
+                })
+                .collect();
+            mom_rows[ax] = foh.state_row(&q);
+            mom_force[ax] = (0..points.len())
+                .map(|i| {
+                    let gc: f64 = (0..m).map(|k| gamma[k] * points.rows[(i, k)]).sum();
+                    (if ax == 1 { 1.0 } else { 0.0 }) - gc
+                })
+                .collect();
+        }
+        let mut probe_rows = Vec::new();
+        for p in &sc.output.probes {
+            let row = probe_row(&base, p).map_err(|m| field(&sc, "output.probes", m))?;
+            let q: Vec<f64> =
+                (0..2 * m).map(|j| if j < m { row.iter().map(|&(r, w)| w * base.phi[(r, j)]).sum() } else { 0.0 }).collect();
+            probe_rows.push(foh.state_row(&q));
+        }
+        Ok(Simulation {
+            probe_labels: sc.output.probes.clone(),
+            scenario: sc,
+            base,
+            model,
+            points,
+            law,
+            damping,
+            speed_m_per_s: v,
+            omega_rad_per_s: omega,
+            dt_s: dt,
+            n_steps,
+            road,
+            s0_m: s0,
+            statics,
+            foh,
+            critical_speed_kmh: critical,
+            highest_frequency_hz: fmax,
+            warnings,
+            footprint,
+            half_length_m: half_length,
+            rim_rows,
+            mom_rows,
+            mom_force,
+            probe_rows,
+        })
+    }
+
+    /// The initial modal state: the step's own fixed point under the static forces (the
+    /// static equilibrium η = K⁻¹CᵀF, η̇ = 0, as the discretised model represents it).
+    pub fn initial_state(&self) -> Vec<c64> {
+        self.foh.fixed_point(&self.statics.forces_n)
+    }
+
+    /// Step the run. `interrupt` is polled every 256 steps; `progress(t)` is called about a
+    /// hundred times.
+    pub fn run(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> Result<RunOutput, Error> {
+        let start = std::time::Instant::now();
+        let sc = &self.scenario;
+        let nc = self.points.len();
+        let n2 = self.foh.n_states();
+        let m = self.base.n_modes();
+        let mut z = self.initial_state();
+        let mut zp = vec![c64::new(0.0, 0.0); n2];
+        let mut r = vec![0.0; nc];
+        let mut g = vec![0.0; nc];
+        let mut f_prev = self.statics.forces_n.clone();
+        let mut f = f_prev.clone();
+        let mut newton = Newton::new(nc, sc.contact.newton_tol_n, sc.contact.newton_max_iter);
+        let mut records = Vec::with_capacity(self.n_steps);
+        let mut forces = Vec::with_capacity(self.n_steps * nc);
+        let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
+        let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
+        let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
+        let (mut ntot, mut nmax, mut worst) = (0usize, 0usize, 0.0f64);
+        let mut cut = None;
+        let report_every = (self.n_steps / 100).max(1);
+        let hub = self.statics.hub_height_m;
+        for n in 1..=self.n_steps {
+            let t = n as f64 * self.dt_s;
+            if n % 256 == 0 && interrupt.is_some_and(|a| a.load(Ordering::Relaxed)) {
+                cut = Some(t - self.dt_s);
+                break;
+            }
+            self.foh.predict(&z, &f_prev, &mut zp, &mut r);
+            let s_hub = self.s0_m + self.speed_m_per_s * t;
+            for i in 0..nc {
+                let y = self.road.footprint_height_m(
+                    s_hub + self.points.x_m[i],
+                    sc.road_offset_m + self.points.z_m[i],
+                    self.half_length_m,
+                    sc.contact.footprint_half_width_m,
+                    self.footprint,
+                );
+                g[i] = y - hub - self.points.y_m[i] - r[i];
+            }
+            f.copy_from_slice(&f_prev);
+            let st = newton.solve(&self.law, &g, &self.foh.h0, &mut f);
+            if !st.converged {
+                if !st.residual_n.is_finite() {
+                    return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "contact force" }.into());
+                }
+                return Err(ContactError::NoConvergence { t_s: t, step: n, iterations: st.iterations, residual_n: st.residual_n }.into());
+            }
+            ntot += st.iterations;
+            nmax = nmax.max(st.iterations);
+            worst = worst.max(st.residual_n);
+            self.foh.complete(&zp, &f, &mut z);
+            // Outputs.
+            let mut w = [0.0; 6];
+            let total: f64 = f.iter().sum();
+            let mom = [
+                re_dot(&self.mom_rows[0], &z) + f.iter().zip(&self.mom_force[0]).map(|(a, b)| a * b).sum::<f64>(),
+                re_dot(&self.mom_rows[1], &z) + f.iter().zip(&self.mom_force[1]).map(|(a, b)| a * b).sum::<f64>(),
+            ];
+            if self.rim_rows.is_empty() {
+                w[0] = mom[0];
+                w[1] = mom[1];
+            } else {
+                for (k, row) in self.rim_rows.iter().enumerate() {
+                    w[k] = re_dot(row, &z);
+                }
+            }
+            let fi = e1_to_iso8855([w[0], w[1], w[2]]);
+            let mi = e1_to_iso8855([w[3], w[4], w[5]]);
+            let wrench = [fi[0], fi[1], fi[2], mi[0], mi[1], mi[2]];
+            if wrench.iter().any(|x| !x.is_finite()) {
+                return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "hub wrench (modal state)" }.into());
+            }
+            let active: Vec<usize> = (0..nc).filter(|&i| f[i] > 0.0).collect();
+            let length = match (active.first(), active.last()) {
+                (Some(&a), Some(&b)) => self.points.x_m[b] - self.points.x_m[a] + self.points.spacing_m,
+                _ => 0.0,
+            };
+            let mom_iso = e1_to_iso8855([mom[0], mom[1], 0.0]);
+            records.push(HubRecord {
+                t_s: t,
+                wrench,
+                contact_force_n: total,
+                contact_length_m: length,
+                points_in_contact: active.len(),
+                newton_iterations: st.iterations,
+                fz_momentum_n: mom_iso[2],
+                fx_momentum_n: mom_iso[0],
+            });
+            forces.extend_from_slice(&f);
+            for row in &self.probe_rows {
+                probes.push(re_dot(row, &z));
+            }
+            if let Some(fr) = frames.as_mut() {
+                if n % stride == 0 {
+                    let x = self.foh.to_state(&z);
+                    fr.t_s.push(t);
+                    fr.eta.extend_from_slice(&x[..m]);
+                }
+            }
+            std::mem::swap(&mut f_prev, &mut f);
+            if n % report_every == 0 {
+                progress(t);
+            }
+        }
+        Ok(RunOutput {
+            records,
+            forces,
+            frames,
+            probes,
+            cut_short_at_s: cut,
+            newton_total: ntot,
+            newton_max: nmax,
+            newton_worst_residual_n: worst,
+            wall_s: start.elapsed().as_secs_f64(),
+        })
+    }
+}

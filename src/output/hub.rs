@@ -1,0 +1,217 @@
+//! The hub wrench of a rolling run: CSV, summary, plots.
+
+use super::plot::{xy_plot, Series};
+use super::OutputError;
+use crate::contact::simulate::{HubRecord, RunOutput, Simulation};
+use plotters::style::RGBColor;
+use serde::Serialize;
+use std::io::Write;
+use std::path::Path;
+
+/// Header of `hub.csv`.
+pub const HUB_CSV_HEADER: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,contact_force_n,contact_length_m,points_in_contact,newton_iterations,fz_momentum_n";
+
+/// Write the hub wrench CSV atomically (ISO 8855 axes, force of the tyre on the hub).
+pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputError> {
+    crate::fsutil::atomic_write_with(path, |w| {
+        writeln!(w, "{HUB_CSV_HEADER}")?;
+        for r in records {
+            writeln!(
+                w,
+                "{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{},{},{:.9e}",
+                r.t_s,
+                r.wrench[0],
+                r.wrench[1],
+                r.wrench[2],
+                r.wrench[3],
+                r.wrench[4],
+                r.wrench[5],
+                r.contact_force_n,
+                r.contact_length_m,
+                r.points_in_contact,
+                r.newton_iterations,
+                r.fz_momentum_n
+            )?;
+        }
+        Ok(())
+    })
+    .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+}
+
+/// Mean and RMS (about the mean) of one channel.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Stat {
+    pub mean: f64,
+    pub rms_fluctuation: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+fn stat(x: impl Iterator<Item = f64> + Clone) -> Stat {
+    let n = x.clone().count().max(1) as f64;
+    let mean = x.clone().sum::<f64>() / n;
+    let var = x.clone().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    let min = x.clone().fold(f64::INFINITY, f64::min);
+    let max = x.fold(f64::NEG_INFINITY, f64::max);
+    Stat { mean, rms_fluctuation: var.sqrt(), min, max }
+}
+
+/// The run summary (summary.json and the human-readable print).
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub tyre: String,
+    pub solver: String,
+    pub formulation: String,
+    pub speed_kmh: f64,
+    pub spin_rad_per_s: f64,
+    pub duration_s: f64,
+    pub sample_rate_hz: f64,
+    pub steps: usize,
+    pub contact_points: usize,
+    pub static_load_n: f64,
+    pub static_hub_height_m: f64,
+    pub static_points_in_contact: usize,
+    pub fx_n: Stat,
+    pub fy_n: Stat,
+    pub fz_n: Stat,
+    pub mx_nm: Stat,
+    pub my_nm: Stat,
+    pub mz_nm: Stat,
+    pub peak_contact_force_n: f64,
+    pub mean_contact_length_m: f64,
+    /// −mean(My): the moment resisting rolling, N·m.
+    pub rolling_resistance_moment_nm: f64,
+    /// −mean(My) / hub height, N.
+    pub rolling_resistance_force_n: f64,
+    /// rolling_resistance_force_n / mean(Fz).
+    pub rolling_resistance_coefficient: f64,
+    /// −mean(Fx), N (0 for frictionless contact on a level road: no tangential force).
+    pub mean_minus_fx_n: f64,
+    pub newton_iterations_total: usize,
+    pub newton_iterations_mean: f64,
+    pub newton_iterations_max: usize,
+    pub newton_worst_residual_n: f64,
+    /// max |Fz(rim) − Fz(momentum)| / max |Fz(rim)|.
+    pub momentum_check_rel: f64,
+    pub critical_speed_kmh: Option<f64>,
+    pub highest_frequency_hz: f64,
+    pub wall_time_s: f64,
+    pub real_time_factor: f64,
+    pub cut_short_at_s: Option<f64>,
+    pub warnings: Vec<String>,
+}
+
+/// Summarise a run.
+pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
+    let r = &out.records;
+    let ch = |k: usize| stat(r.iter().map(move |x| x.wrench[k]));
+    let fz = ch(2);
+    let my = ch(4);
+    let fzmax = r.iter().map(|x| x.wrench[2].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let mom = r.iter().map(|x| (x.wrench[2] - x.fz_momentum_n).abs()).fold(0.0, f64::max) / fzmax;
+    let simulated = r.last().map(|x| x.t_s).unwrap_or(0.0);
+    let hub = sim.statics.hub_height_m.abs().max(1e-9);
+    let rr_force = -my.mean / hub;
+    let sc = &sim.scenario;
+    Summary {
+        scenario: sc.source.display().to_string(),
+        tyre: sim.base.name.clone(),
+        solver: format!("{:?}", sc.solver).to_lowercase(),
+        formulation: sc.formulation.as_str().into(),
+        speed_kmh: sc.speed_kmh,
+        spin_rad_per_s: sim.omega_rad_per_s,
+        duration_s: sc.duration_s,
+        sample_rate_hz: sc.sample_rate_hz,
+        steps: r.len(),
+        contact_points: sim.points.len(),
+        static_load_n: sim.statics.total_n,
+        static_hub_height_m: sim.statics.hub_height_m,
+        static_points_in_contact: sim.statics.forces_n.iter().filter(|f| **f > 0.0).count(),
+        fx_n: ch(0),
+        fy_n: ch(1),
+        fz_n: fz,
+        mx_nm: ch(3),
+        my_nm: my,
+        mz_nm: ch(5),
+        peak_contact_force_n: r.iter().map(|x| x.contact_force_n).fold(0.0, f64::max),
+        mean_contact_length_m: r.iter().map(|x| x.contact_length_m).sum::<f64>() / r.len().max(1) as f64,
+        rolling_resistance_moment_nm: -my.mean,
+        rolling_resistance_force_n: rr_force,
+        rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
+        mean_minus_fx_n: -ch(0).mean,
+        newton_iterations_total: out.newton_total,
+        newton_iterations_mean: out.newton_total as f64 / r.len().max(1) as f64,
+        newton_iterations_max: out.newton_max,
+        newton_worst_residual_n: out.newton_worst_residual_n,
+        momentum_check_rel: mom,
+        critical_speed_kmh: sim.critical_speed_kmh,
+        highest_frequency_hz: sim.highest_frequency_hz,
+        wall_time_s: out.wall_s,
+        real_time_factor: if out.wall_s > 0.0 { simulated / out.wall_s } else { f64::INFINITY },
+        cut_short_at_s: out.cut_short_at_s,
+        warnings: sim.warnings.clone(),
+    }
+}
+
+/// Amplitude spectrum (Hann window, single-sided, N) of a uniformly sampled signal's
+/// fluctuation about its mean: (frequency Hz, amplitude N).
+pub fn amplitude_spectrum(x: &[f64], fs: f64) -> Vec<(f64, f64)> {
+    let n = x.len();
+    if n < 4 {
+        return Vec::new();
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n).map(|i| 0.5 - 0.5 * (std::f64::consts::TAU * i as f64 / n as f64).cos()).collect();
+    let wsum: f64 = w.iter().sum();
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(n);
+    let mut input: Vec<f64> = x.iter().zip(&w).map(|(v, w)| (v - mean) * w).collect();
+    let mut spec = fft.make_output_vec();
+    fft.process(&mut input, &mut spec).expect("FFT sizes match");
+    spec.iter().enumerate().map(|(k, c)| (k as f64 * fs / n as f64, 2.0 * c.norm() / wsum)).collect()
+}
+
+/// Hub-force time series and spectrum plots.
+pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
+    if records.len() < 2 {
+        return Ok(());
+    }
+    let t1 = records.last().unwrap().t_s;
+    let pick = |k: usize| -> Vec<(f64, f64)> { records.iter().map(|r| (r.t_s, r.wrench[k])).collect() };
+    let fz = pick(2);
+    let fx = pick(0);
+    let cf: Vec<(f64, f64)> = records.iter().map(|r| (r.t_s, r.contact_force_n)).collect();
+    let all: Vec<f64> = fz.iter().chain(&fx).chain(&cf).map(|p| p.1).collect();
+    let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    let pad = 0.05 * (hi - lo).max(1.0);
+    xy_plot(
+        &dir.join("hub_force.png"),
+        &format!("Hub force (tyre on hub, ISO 8855): {title}"),
+        "time (s)",
+        "force (N)",
+        (0.0, t1),
+        (lo - pad, hi + pad),
+        &[
+            Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: fz.clone(), line: true },
+            Series { label: "Fx".into(), color: RGBColor(30, 70, 200), points: fx, line: true },
+            Series { label: "total contact force".into(), color: RGBColor(60, 160, 60), points: cf, line: true },
+        ],
+        &[],
+    )?;
+    let z: Vec<f64> = fz.iter().map(|p| p.1).collect();
+    let spec = amplitude_spectrum(&z, fs);
+    let fmax = 1000.0f64.min(fs / 2.0);
+    let pts: Vec<(f64, f64)> = spec.into_iter().filter(|p| p.0 > 0.0 && p.0 <= fmax).map(|(f, a)| (f, 20.0 * (a.max(1e-9)).log10())).collect();
+    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    xy_plot(
+        &dir.join("hub_spectrum.png"),
+        &format!("Vertical hub force spectrum: {title}"),
+        "frequency (Hz)",
+        "amplitude (dB re 1 N, Hann)",
+        (0.0, fmax),
+        (lo.max(hi - 120.0) - 3.0, hi + 3.0),
+        &[Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: pts, line: true }],
+        &[],
+    )
+}

@@ -1,0 +1,289 @@
+//! The time-domain contact loop: static equilibrium, momentum balance, causality, time-step
+//! convergence, energy conservation of the modal path, and scenario errors.
+
+use crate::util::{self, TempDir};
+use faer::{c64, Mat};
+use rolltyre::contact::foh::FohModal;
+use rolltyre::contact::newton::Newton;
+use rolltyre::contact::scenario::Scenario;
+use rolltyre::contact::simulate::{HubRecord, Simulation};
+use rolltyre::contact::{ContactPoints, PenaltyLaw};
+use rolltyre::modal_base::{load_model, Damping, DofKind};
+use rolltyre::rotation::{DerivativeMethod, Formulation, RotatingModel};
+
+fn sim(sets: &[&str]) -> Simulation {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Simulation::prepare(Scenario::default_with(&sets).unwrap()).unwrap()
+}
+
+fn records(s: &Simulation) -> Vec<HubRecord> {
+    s.run(None, |_| {}).unwrap().records
+}
+
+const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
+
+#[test]
+fn flat_road_at_zero_speed_stays_at_the_static_solution() {
+    let s = sim(&["speed_kmh=0", FLAT, "duration_s=1.0", "sample_rate_hz=10000"]);
+    let load = 3500.0;
+    assert!((s.statics.total_n - load).abs() < 1e-8 * load, "static load {} N, expected {load}", s.statics.total_n);
+    let r = records(&s);
+    assert_eq!(r.len(), 10000);
+    let fz0 = r[0].wrench[2];
+    for x in &r {
+        // Force of the tyre on the hub = −(force of the tyre on the road): +Z of the same size.
+        assert!((x.wrench[2] - x.contact_force_n).abs() < 1e-6 * load, "t = {}: Fz {} vs contact {}", x.t_s, x.wrench[2], x.contact_force_n);
+        assert!((x.wrench[2] - fz0).abs() < 1e-9 * load, "t = {}: drift {:e} N", x.t_s, x.wrench[2] - fz0);
+        assert!((x.contact_force_n - load).abs() < 1e-6 * load, "t = {}: contact force {}", x.t_s, x.contact_force_n);
+        assert_eq!(x.newton_iterations, 0, "t = {}: the static state should need no Newton step", x.t_s);
+    }
+}
+
+/// An independent static solver: the active-set method on u = H F with a linear penalty,
+/// at a fixed hub height (gap g): solve (I + k H_AA) F_A = k g_A, drop tensile points, add
+/// penetrating ones, until the set is stable.
+fn active_set_static(h: &Mat<f64>, g: &[f64], k: f64) -> Vec<f64> {
+    let n = g.len();
+    let mut active: Vec<bool> = g.iter().map(|&x| x > 0.0).collect();
+    for _ in 0..200 {
+        let idx: Vec<usize> = (0..n).filter(|&i| active[i]).collect();
+        let a = Mat::from_fn(idx.len(), idx.len(), |p, q| (if p == q { 1.0 } else { 0.0 }) + k * h[(idx[p], idx[q])]);
+        let mut rhs = Mat::from_fn(idx.len(), 1, |p, _| k * g[idx[p]]);
+        use faer::linalg::solvers::Solve;
+        a.partial_piv_lu().solve_in_place(rhs.as_mut());
+        let mut f = vec![0.0; n];
+        for (p, &i) in idx.iter().enumerate() {
+            f[i] = rhs[(p, 0)];
+        }
+        let mut changed = false;
+        for i in 0..n {
+            let delta = g[i] - (0..n).map(|j| h[(i, j)] * f[j]).sum::<f64>();
+            if active[i] && f[i] < 0.0 {
+                active[i] = false;
+                changed = true;
+            } else if !active[i] && delta > 1e-15 {
+                active[i] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            return f;
+        }
+    }
+    panic!("active set did not settle");
+}
+
+#[test]
+fn static_preload_matches_an_active_set_solve_and_the_full_fe_stiffness() {
+    let s = sim(&["speed_kmh=0", FLAT, "duration_s=0.001"]);
+    let hub = s.statics.hub_height_m;
+    let g: Vec<f64> = (0..s.points.len()).map(|i| 0.0 - hub - s.points.y_m[i]).collect();
+    let k = s.law.stiffness;
+    // Same modal compliance, another algorithm: agreement to round-off.
+    let f = active_set_static(&s.statics.compliance, &g, k);
+    for i in 0..f.len() {
+        assert!((f[i] - s.statics.forces_n[i]).abs() < 1e-7 * 3500.0, "point {i}: active set {} vs Newton {}", f[i], s.statics.forces_n[i]);
+    }
+    // The full 600-DOF stiffness (no modal truncation): H = C K⁻¹ Cᵀ on the contact nodes' u_y.
+    let kfull = s.base.stiffness.as_ref().unwrap().to_dense();
+    use faer::linalg::solvers::DenseSolveCore;
+    let kinv = kfull.partial_piv_lu().inverse();
+    let rows: Vec<usize> = s.points.nodes.iter().map(|&n| s.base.dof_index(n, DofKind::Uy).unwrap()).collect();
+    let hfull = Mat::from_fn(rows.len(), rows.len(), |i, j| kinv[(rows[i], rows[j])]);
+    let ff = active_set_static(&hfull, &g, k);
+    let total: f64 = ff.iter().sum();
+    // 100 of 600 modes: the truncated modes' static flexibility is missing (DESIGN.md §7 residual
+    // flexibility), so the full model is softer; measured about 1.2 %, bound 3 %.
+    let rel = (total - 3500.0).abs() / 3500.0;
+    assert!(rel < 0.03, "full-FE static load at the modal hub height: {total:.2} N vs 3500 N (rel {rel:.3})");
+}
+
+#[test]
+fn rim_reactions_and_momentum_balance_give_the_same_hub_force_over_a_bump() {
+    let road = "road={ spacing_m = 0.001, lead_in_m = 2.5, section = [{ kind = \"cosine_bump\", height_m = 0.001, length_m = 0.05 }, { kind = \"flat\", length_m = 10.0 }] }";
+    let s = sim(&["speed_kmh=60", road, "duration_s=0.3"]);
+    let r = records(&s);
+    let fmax = r.iter().map(|x| x.wrench[2].abs()).fold(0.0, f64::max);
+    let worst = r.iter().map(|x| (x.wrench[2] - x.fz_momentum_n).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-6 * fmax, "rim vs momentum: worst difference {worst:e} N of {fmax} N");
+    let worst_x = r.iter().map(|x| (x.wrench[0] - x.fx_momentum_n).abs()).fold(0.0, f64::max);
+    assert!(worst_x < 1e-6 * fmax, "Fx rim vs momentum: worst difference {worst_x:e} N");
+    // The bump does something.
+    let dev = r.iter().map(|x| (x.wrench[2] - r[0].wrench[2]).abs()).fold(0.0, f64::max);
+    assert!(dev > 10.0, "a 1 mm bump changed Fz by only {dev} N");
+}
+
+fn cleat_run(height_m: f64) -> (Simulation, Vec<HubRecord>) {
+    let road = format!(
+        "road={{ spacing_m = 0.001, lead_in_m = 1.0, section = [{{ kind = \"cleat\", height_m = {height_m}, length_m = 0.02 }}, {{ kind = \"flat\", length_m = 5.0 }}] }}"
+    );
+    let s = sim(&["speed_kmh=10", &road, "duration_s=0.5", "road_start_m=0.5"]);
+    let r = records(&s);
+    (s, r)
+}
+
+#[test]
+fn a_cleat_pushes_harder_the_higher_it_is_and_nothing_arrives_before_it() {
+    let mut peaks = Vec::new();
+    for h in [0.002, 0.005, 0.01] {
+        let (s, r) = cleat_run(h);
+        let peak = r.iter().map(|x| x.wrench[2]).fold(f64::NEG_INFINITY, f64::max);
+        peaks.push(peak);
+        // The cleat's leading edge (a one-sample ramp from s = 1.0 − 0.001 m) meets the
+        // front of the patch's footprints at t_b.
+        let front = s.points.x_m[s.points.len() - 1] + 0.5 * s.points.spacing_m;
+        let t_b = (1.0 - 0.001 - s.s0_m - front) / s.speed_m_per_s;
+        // Before the cleat, the hub force is the static one: that of the first step.
+        let f0 = r[0].wrench[2];
+        let mut checked = 0;
+        for x in r.iter().filter(|x| x.t_s < t_b - 1e-9) {
+            assert!((x.wrench[2] - f0).abs() < 1e-9 * f0, "h = {h}: t = {} < t_b = {t_b}: Fz moved by {:e} N", x.t_s, x.wrench[2] - f0);
+            checked += 1;
+        }
+        assert!(checked > 100, "only {checked} samples before the cleat");
+    }
+    assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "peak Fz should grow with cleat height: {peaks:?}");
+}
+
+#[test]
+fn halving_the_time_step_changes_the_peak_contact_force_over_a_bump_by_under_half_a_percent() {
+    let road = "road={ spacing_m = 0.0005, lead_in_m = 1.5, section = [{ kind = \"cosine_bump\", height_m = 0.001, length_m = 0.05 }, { kind = \"flat\", length_m = 5.0 }] }";
+    let peak = |fs: &str| {
+        let s = sim(&["speed_kmh=30", road, "duration_s=0.15", fs]);
+        records(&s).iter().map(|x| x.contact_force_n).fold(0.0, f64::max)
+    };
+    let (a, b) = (peak("sample_rate_hz=20000"), peak("sample_rate_hz=40000"));
+    let rel = (a - b).abs() / b;
+    assert!(rel < 5e-3, "peak contact force {a:.3} N at 20 kHz, {b:.3} N at 40 kHz (rel {rel:.2e})");
+}
+
+#[test]
+fn the_newton_solution_does_not_depend_on_the_start_guess() {
+    let s = sim(&["speed_kmh=60", FLAT, "duration_s=0.001"]);
+    let n = s.points.len();
+    let g: Vec<f64> = (0..n).map(|i| 0.004 * (1.0 - (i as f64 - n as f64 / 2.0).powi(2) / 150.0) + 1e-4 * (i as f64 * 1.7).sin()).collect();
+    let solve = |start: f64, law: PenaltyLaw| {
+        let mut newton = Newton::new(n, 1e-9, 100);
+        let mut f = vec![start; n];
+        let st = newton.solve(&law, &g, &s.foh.h0, &mut f);
+        assert!(st.converged, "start {start}: {st:?}");
+        f
+    };
+    for law in [s.law, PenaltyLaw { stiffness: 3e7, exponent: 1.5 }] {
+        let a = solve(0.0, law);
+        let b = solve(5000.0, law);
+        for i in 0..n {
+            assert!((a[i] - b[i]).abs() < 1e-8 * a.iter().cloned().fold(1.0, f64::max), "γ = {}: point {i}: {} vs {}", law.exponent, a[i], b[i]);
+        }
+    }
+}
+
+#[test]
+fn undamped_free_vibration_conserves_the_jacobi_integral_over_1e5_steps() {
+    let base = load_model("ring-fe-foundation").unwrap();
+    let model = RotatingModel::new(&base, Formulation::Inertial, &Damping::None, DerivativeMethod::Auto).unwrap();
+    let omega = -55.6;
+    let points = ContactPoints::window(&base, 0.3).unwrap();
+    let foh = FohModal::new(&model, omega, &points.rows, 5e-5).unwrap();
+    let m = base.n_modes();
+    let k = model.matrices(omega).K;
+    let energy = |x: &[f64]| {
+        let (eta, deta) = x.split_at(m);
+        let kin: f64 = deta.iter().map(|v| v * v).sum::<f64>() * 0.5;
+        let pot: f64 = (0..m).map(|i| (0..m).map(|j| eta[i] * k[(i, j)] * eta[j]).sum::<f64>()).sum::<f64>() * 0.5;
+        kin + pot
+    };
+    // A seeded initial state spread over all modes.
+    let mut seed = 0x9e3779b97f4a7c15u64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let x0: Vec<f64> = (0..2 * m).map(|i| rnd() * if i < m { 1e-3 } else { 1.0 }).collect();
+    let e0 = energy(&x0);
+    let mut z = foh.to_modal(&x0);
+    let zero = vec![0.0; points.len()];
+    let mut zp = vec![c64::new(0.0, 0.0); 2 * m];
+    let mut r = vec![0.0; points.len()];
+    let mut worst = 0.0f64;
+    for n in 1..=100_000 {
+        foh.predict(&z, &zero, &mut zp, &mut r);
+        foh.complete(&zp, &zero, &mut z);
+        if n % 10_000 == 0 {
+            let e = energy(&foh.to_state(&z));
+            worst = worst.max((e - e0).abs() / e0);
+        }
+    }
+    assert!(worst < 1e-8, "Jacobi integral drifted by {worst:e} (relative) over 1e5 steps");
+}
+
+#[test]
+fn bad_scenarios_are_refused_before_any_computing() {
+    let dir = TempDir::new("scenario-errors");
+    std::fs::write(dir.join("typo.toml"), "tyre = \"ring-fe-foundation\"\nspeed_kmh = 60\nlaod_n = 3500\nroad = \"r.csv\"\n").unwrap();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (vec!["simulate", "--set", "load_n=-5"], vec!["load_n", "> 0"]),
+        (vec!["simulate", "--set", "speed_kmh=nan"], vec!["speed_kmh", "finite"]),
+        (vec!["simulate", "--set", "duration_s=100"], vec!["road", "covers"]),
+        (vec!["simulate", "--set", "sample_rate_hz=2000"], vec!["sample_rate_hz", "too coarse"]),
+        (vec!["simulate", "--set", "contact.stifness_n_per_m=1"], vec!["stifness_n_per_m"]),
+        (vec!["simulate", "--set", "speed_kmh=250"], vec!["speed_kmh", "critical", "allow_supercritical"]),
+        (vec!["simulate", "--set", "solver=magic"], vec!["magic"]),
+        (vec!["simulate", "typo.toml"], vec!["typo.toml", "laod_n"]),
+        (vec!["simulate", "missing.toml"], vec!["missing.toml"]),
+        (vec!["simulate", "--set", "tyre=ring-fe", "--set", "duration_s=0.01"], vec!["static support"]),
+    ];
+    for (args, needles) in cases {
+        let t = std::time::Instant::now();
+        let (code, out, err) = util::run(&args, dir.path());
+        assert_eq!(code, 2, "{args:?}: exit {code}\nstderr {err}\nstdout {out}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: not one line: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: error lacks '{n}': {err}");
+        }
+        assert!(!dir.join("out/hub.csv").exists(), "{args:?} wrote outputs");
+        let _ = t;
+    }
+}
+
+#[test]
+fn near_the_critical_speed_the_program_warns() {
+    let dir = TempDir::new("near-critical");
+    let s = sim(&["duration_s=0.001"]);
+    let vc = s.critical_speed_kmh.unwrap();
+    let v = format!("speed_kmh={}", 0.95 * vc);
+    let (code, _out, err) = util::run(&["simulate", "--set", &v, "--set", "duration_s=0.002", "--set", "sample_rate_hz=40000"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning") && err.contains("critical"), "no warning at 95 % of {vc} km/h: {err}");
+}
+
+#[test]
+fn simulate_writes_the_hub_csv_summary_and_plots() {
+    let dir = TempDir::new("simulate-cli");
+    let (code, out, err) = util::run(&["simulate", "--set", "duration_s=0.05", "--probe", "150:radial", "-o", "res"], dir.path());
+    assert_eq!(code, 0, "stdout {out}\nstderr {err}");
+    let csv = std::fs::read_to_string(dir.join("res/hub.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,contact_force_n,contact_length_m,points_in_contact,newton_iterations,fz_momentum_n"
+    );
+    assert_eq!(lines.count(), 1000, "0.05 s at 20 kHz");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("res/summary.json")).unwrap()).unwrap();
+    assert!((summary["static_load_n"].as_f64().unwrap() - 3500.0).abs() < 1e-6);
+    assert_eq!(summary["contact_points"].as_u64().unwrap(), 41);
+    for f in ["res/hub_force.png", "res/hub_spectrum.png", "res/probes.csv", "res/scenario.toml"] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    // The written scenario reproduces the run.
+    let (code, _, err) = util::run(&["simulate", "res/scenario.toml", "-o", "again"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(std::fs::read(dir.join("res/hub.csv")).unwrap(), std::fs::read(dir.join("again/hub.csv")).unwrap());
+    // The printed default is a valid scenario.
+    let (code, text, _) = util::run(&["scenario", "--print-default"], dir.path());
+    assert_eq!(code, 0);
+    Scenario::from_toml(&text, std::path::Path::new("printed"), dir.path(), &[]).unwrap();
+}
