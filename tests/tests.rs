@@ -1,2 +1,3 @@
 //! Integration tests: one binary, one module per pipeline stage.
 mod util;
+mod road;

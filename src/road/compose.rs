@@ -34,9 +34,11 @@
 //!
 //! Heights are relative to the running level, which starts at 0 and changes at steps and by
 //! the net rise of an ISO section (which is shifted to start at the level, so the road stays
-//! continuous). Section lengths are rounded to whole samples; a cleat occupies the samples
-//! `s_start ≤ s < s_start + length` (its edges are ramps one sample wide, as the road is linear
-//! between samples). A flat section of `lead_in_m` can also be given at the top level.
+//! continuous). Section lengths are rounded to whole samples. A cleat starting at `s₀` raises the
+//! samples `s₀ + Δ … s₀ + length`: its edges are ramps one sample (Δ) wide, as the road is
+//! linear between samples, with the half-height points at `s₀ + Δ/2` and `s₀ + length + Δ/2`,
+//! so its area is exactly height × length. A cosine bump starts at `s₀` and ends at
+//! `s₀ + length` (both at the level). A flat section of `lead_in_m` can also be given at the top level.
 
 use super::iso8608::{generate_heights, Iso8608Spec};
 use super::{Axis, Border, Geometry, Profile, Road, RoadError, Surface, MAX_VALUES};

@@ -33,7 +33,7 @@ fn register_font() -> Result<(), String> {
                     .map_err(|_| format!("could not load font {c}"));
             }
         }
-        Err("PNG plots need a TrueType font: install the package fonts-dejavu-core (or write .svg)".into())
+        Err("plots need a TrueType font for their labels: install the package fonts-dejavu-core".into())
     })
     .clone()
 }
@@ -44,6 +44,7 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
     let err = |m: String| RoadError::file(path, m);
     match ext.as_str() {
         "svg" => {
+            register_font().map_err(err)?;
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, (900, 700)).into_drawing_area();
