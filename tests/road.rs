@@ -722,3 +722,39 @@ fn road_error_is_bad_input_for_the_exit_code() {
     assert_eq!(e.exit_code(), 2);
     let _: fn(&Road, f64, f64) -> f64 = Road::height_m;
 }
+
+// ---------- the roads/ library ----------
+
+#[test]
+fn roads_library_files_load_and_are_what_their_readme_says() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("roads");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let len = std::fs::metadata(&p).unwrap().len();
+        assert!(len <= 200_000, "{}: {len} bytes, keep library files small", p.display());
+        if p.extension().map(|x| x == "md").unwrap_or(false) {
+            continue;
+        }
+        load_road(&p).unwrap_or_else(|e| panic!("{e}"));
+    }
+    for (c, file) in [('A', "iso8608-a.road.toml"), ('B', "iso8608-b.road.toml"), ('C', "iso8608-c.road.toml"), ('D', "iso8608-d.road.toml"), ('E', "iso8608-e.road.toml"), ('C', "iso8608-c.csv")] {
+        let r = load_road(&dir.join(file)).unwrap();
+        let (_, h) = r.centre_line();
+        let dx = r.spacing_m();
+        let (n, g) = welch(&h, dx, 4096);
+        let fit = iso8608::fit_class(&n, &g, None).unwrap();
+        assert_eq!(fit.class, c, "{file}: fitted Gd(n0) {:.3e}", fit.gd_n0_m3);
+    }
+    let cleat = load_road(&dir.join("cleat-10mm-x-20mm.road.toml")).unwrap();
+    let peak = (0..5020).map(|i| cleat.height_m(i as f64 * 0.001, 0.0)).fold(0.0, f64::max);
+    assert!((peak - 0.010).abs() < 1e-12);
+    let area: f64 = (0..5020).map(|i| cleat.height_m(i as f64 * 0.001 + 0.0005, 0.0) * 0.001).sum();
+    assert!((area - 0.010 * 0.020).abs() < 1e-9, "cleat area {area}, expected 10 mm x 20 mm");
+    let bump = load_road(&dir.join("cosine-bump-1mm-x-50mm.road.toml")).unwrap();
+    assert!((bump.height_m(2.025, 0.0) - 0.001).abs() < 1e-12);
+    let step = load_road(&dir.join("step-up-5mm.road.toml")).unwrap();
+    assert!((step.height_m(4.0, 0.0) - 0.005).abs() < 1e-12 && step.height_m(1.0, 0.0) == 0.0);
+    let s3 = load_road(&dir.join("cleat-right-half-3d.csv")).unwrap();
+    assert_eq!(s3.z_range_m(), Some((-0.2, 0.2)));
+    assert!((s3.height_m(1.01, 0.1) - 0.01).abs() < 1e-9 && s3.height_m(1.01, -0.1).abs() < 1e-9);
+}
