@@ -6,7 +6,8 @@
 //! geometric midpoints (×2 and ÷2 of the mean; A has no lower, H no upper bound).
 //!
 //! **Generator.** A sum of cosines on the frequency lines `n_k = k/L_p` of a periodic profile
-//! of length `L_p = N·Δ` (`N` = samples, next even number), evaluated by one inverse real FFT:
+//! of length `L_p = M·Δ` (`M` ≥ the number of samples, the next even 5-smooth FFT size; the
+//! profile is truncated to the samples asked for), evaluated by one inverse real FFT:
 //! $$ h(x_j) = \sum_{k:\,n_k\in[n_{lo},n_{hi}]} \sqrt{2\,G_d(n_k)\,\Delta n}\;\cos(2\pi n_k x_j + \varphi_k), $$
 //! with deterministic amplitudes (so the periodogram has no scatter) and phases `φ_k` uniform
 //! in [0, 2π) from [`SplitMix64`] seeded by the user's seed, drawn in order k = 1, 2, … —
@@ -93,6 +94,24 @@ impl Iso8608Spec {
     }
 }
 
+/// Period of the generated profile in samples: the smallest even number ≥ `n` with no prime
+/// factor above 5 (a fast FFT size). The profile is that period, truncated to `n` samples.
+pub fn fft_length(n: usize) -> usize {
+    let mut m = n + (n % 2);
+    loop {
+        let mut r = m;
+        for p in [2, 3, 5] {
+            while r % p == 0 {
+                r /= p;
+            }
+        }
+        if r == 1 {
+            return m;
+        }
+        m += 2;
+    }
+}
+
 /// Generate heights at `x_j = j·Δ`, `j = 0..=round(L/Δ)` (m).
 pub fn generate_heights(spec: &Iso8608Spec) -> Result<Vec<f64>, RoadError> {
     let gd = match spec.gd_n0_m3 {
@@ -117,7 +136,7 @@ pub fn generate_heights(spec: &Iso8608Spec) -> Result<Vec<f64>, RoadError> {
         )));
     }
     let n = n_samples as usize;
-    let m = n + (n % 2); // even FFT length
+    let m = fft_length(n);
     let lp = m as f64 * spec.spacing_m;
     let dn = 1.0 / lp;
     let mut rng = SplitMix64(spec.seed);
@@ -153,7 +172,7 @@ pub fn generate(spec: &Iso8608Spec) -> Result<Road, RoadError> {
 pub fn generate_direct_at(spec: &Iso8608Spec, x_m: f64) -> f64 {
     let gd = spec.gd_n0_m3.or(class_gd_n0_m3(spec.class)).unwrap();
     let n = (spec.length_m / spec.spacing_m).round() as usize + 1;
-    let m = n + (n % 2);
+    let m = fft_length(n);
     let dn = 1.0 / (m as f64 * spec.spacing_m);
     let (lo, hi) = spec.band();
     let mut rng = SplitMix64(spec.seed);
