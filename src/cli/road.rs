@@ -51,8 +51,8 @@ pub struct ConvertArgs {
 #[derive(Debug, Args)]
 pub struct SampleArgs {
     pub file: PathBuf,
-    /// Road coordinates S or S,Z (m); repeat or give several.
-    #[arg(long, required = true, num_args = 1.., allow_hyphen_values = true)]
+    /// Road coordinates S or S,Z (m); give several (write `--at=-1,0` for a negative S).
+    #[arg(long, required = true, num_args = 1.., allow_negative_numbers = true)]
     pub at: Vec<String>,
     /// Footprint half sizes HALF_LENGTH,HALF_WIDTH (m) for --mode average or envelope.
     #[arg(long, value_name = "HL,HW")]

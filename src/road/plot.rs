@@ -55,62 +55,20 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
         }
         "png" => {
             register_font().map_err(err)?;
-            let (w, h) = (900u32, 700u32);
-            let mut buf = vec![0u8; (w * h * 3) as usize];
-            {
-                let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-                draw(&root, d).map_err(|e| err(e.to_string()))?;
-                root.present().map_err(|e| err(e.to_string()))?;
-            }
-            let mut png = Vec::new();
-            encode_png(&buf, w, h, &mut png).map_err(err)?;
-            crate::fsutil::atomic_write(path, &png).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })
+            // plotters encodes the PNG to a scratch file; its bytes then go through atomic_write
+            let scratch = std::env::temp_dir().join(format!("rolltyre-plot-{}-{}.png", std::process::id(), path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()));
+            let drawn = (|| -> Result<(), String> {
+                let root = BitMapBackend::new(&scratch, (900, 700)).into_drawing_area();
+                draw(&root, d).map_err(|e| e.to_string())?;
+                root.present().map_err(|e| e.to_string())
+            })();
+            let bytes = drawn.and_then(|_| std::fs::read(&scratch).map_err(|e| e.to_string()));
+            let _ = std::fs::remove_file(&scratch);
+            let bytes = bytes.map_err(err)?;
+            crate::fsutil::atomic_write(path, &bytes).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })
         }
         _ => Err(err(format!("plot file extension '.{ext}': expected .png or .svg"))),
     }
-}
-
-/// Minimal PNG encoder (stored deflate blocks, CRC32 from crc32fast): no image crate needed.
-fn encode_png(rgb: &[u8], w: u32, h: u32, out: &mut Vec<u8>) -> Result<(), String> {
-    fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-        out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-        out.extend_from_slice(kind);
-        out.extend_from_slice(data);
-        let mut c = crc32fast::Hasher::new();
-        c.update(kind);
-        c.update(data);
-        out.extend_from_slice(&c.finalize().to_be_bytes());
-    }
-    out.extend_from_slice(&[0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A]);
-    let mut ihdr = Vec::new();
-    ihdr.extend_from_slice(&w.to_be_bytes());
-    ihdr.extend_from_slice(&h.to_be_bytes());
-    ihdr.extend_from_slice(&[8, 2, 0, 0, 0]);
-    chunk(out, b"IHDR", &ihdr);
-    let mut raw = Vec::with_capacity(((w * 3 + 1) * h) as usize);
-    for y in 0..h as usize {
-        raw.push(0);
-        raw.extend_from_slice(&rgb[y * w as usize * 3..(y + 1) * w as usize * 3]);
-    }
-    // zlib stream of stored blocks
-    let mut z = vec![0x78, 0x01];
-    for (k, block) in raw.chunks(65535).enumerate() {
-        let last = (k + 1) * 65535 >= raw.len();
-        z.push(if last { 1 } else { 0 });
-        let len = block.len() as u16;
-        z.extend_from_slice(&len.to_le_bytes());
-        z.extend_from_slice(&(!len).to_le_bytes());
-        z.extend_from_slice(block);
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for &x in &raw {
-        a = (a + x as u32) % 65521;
-        b = (b + a) % 65521;
-    }
-    z.extend_from_slice(&((b << 16) | a).to_be_bytes());
-    chunk(out, b"IDAT", &z);
-    chunk(out, b"IEND", &[]);
-    Ok(())
 }
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &PlotData) -> Result<(), Box<dyn std::error::Error + 'static>>
@@ -138,13 +96,20 @@ where
     }
     let (n0, n1) = (pos[0].0, pos[pos.len() - 1].0);
     let (g0, g1) = pos.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+    // beyond the generated band the PSD is rounding noise: show eight decades at most
+    let g0 = g0.max(g1 * 1e-8);
     let mut p = ChartBuilder::on(&bottom)
         .caption("displacement PSD (Welch) and ISO 8608 class bounds", ("sans-serif", 16))
         .margin(10)
         .x_label_area_size(35)
         .y_label_area_size(70)
         .build_cartesian_2d((n0..n1).log_scale(), (g0 * 0.5..g1 * 2.0).log_scale())?;
-    p.configure_mesh().x_desc("n (cycles/m)").y_desc("Gd (m^3)").draw()?;
+    p.configure_mesh()
+        .x_desc("n (cycles/m)")
+        .y_desc("Gd (m^3)")
+        .x_label_formatter(&|v| format!("{v}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()?;
     for c in ['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'] {
         let (lo, _) = class_bounds_m3(c).unwrap();
         if lo > 0.0 {
@@ -152,6 +117,6 @@ where
             p.draw_series(LineSeries::new(line, &RGBColor(180, 180, 180)))?;
         }
     }
-    p.draw_series(LineSeries::new(pos, &RED))?;
+    p.draw_series(LineSeries::new(pos.into_iter().map(|(n, g)| (n, g.max(g0))), &RED))?;
     Ok(())
 }
