@@ -12,6 +12,8 @@
 //! v11 v12                                 (NSAMP rows of NCHAN values)
 //! ```
 //!
+//! DX is taken as the 6th number of line 2, as in LTPP/ProVAL exports (e.g.
+//! `3, 6295, -1, 1, 5, 0.0250, -1,`); the other fields are not interpreted.
 //! The first channel is read as the profile (s = i·DX). Units m, cm, mm, ft and in are
 //! converted to metres. Data in a separate binary `.BIN` file is not supported.
 
