@@ -2,4 +2,5 @@
 mod util;
 mod modal;
 mod rotation;
+mod road;
 mod contact;
