@@ -15,6 +15,8 @@ pub enum Error {
     Road(#[from] crate::road::RoadError),
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
+    #[error(transparent)]
+    Frequency(#[from] crate::frequency::FrequencyError),
     /// A command-line argument that could not be understood.
     #[error("{0}")]
     Usage(String),
@@ -26,6 +28,7 @@ impl Error {
         match self {
             Error::Rotation(e) if e.is_numerical() => 1,
             Error::ModalBase(e) if e.is_numerical() => 1,
+            Error::Frequency(e) if e.is_numerical() => 1,
             Error::Output(crate::output::OutputError::Io { .. }) => 1,
             _ => 2,
         }

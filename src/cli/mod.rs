@@ -5,6 +5,9 @@
 
 mod campbell;
 mod common;
+mod dispersion;
+mod frf;
+mod green;
 mod modes;
 mod road;
 
@@ -29,6 +32,14 @@ pub enum Command {
     /// Natural frequencies of the rolling tyre against speed (Campbell diagram), each branch
     /// labelled by n and forward/backward travelling.
     Campbell(campbell::CampbellArgs),
+    /// Receptance H(ω, Ω) of the rolling tyre: sweeps, or level against circumferential
+    /// position at chosen frequencies (paper Figs. 5–6).
+    Frf(frf::FrfArgs),
+    /// Dispersion map: level over (wave number, frequency) upstream and downstream of the
+    /// contact point, with the Kim–Bolton shift (paper Fig. 4).
+    Dispersion(dispersion::DispersionArgs),
+    /// Discrete Green's functions of the contact patch (first-order hold), as NPZ.
+    Green(green::GreenArgs),
     /// Road profiles and surfaces: generate, sample, analyse.
     #[command(subcommand)]
     Road(road::RoadCommand),
@@ -58,6 +69,9 @@ pub fn run(cli: Cli) -> Result<(), crate::Error> {
     match cli.command {
         Command::Modes(a) => modes::run(a),
         Command::Campbell(a) => campbell::run(a),
+        Command::Frf(a) => frf::run(a),
+        Command::Dispersion(a) => dispersion::run(a),
+        Command::Green(a) => green::run(a),
         Command::Road(c) => road::run(c),
     }
 }

@@ -14,7 +14,7 @@
 mod classify;
 pub mod format;
 mod model_file;
-mod npz;
+pub mod npz;
 pub mod ring_analytic;
 pub mod ring_fe;
 mod sparse;

@@ -1,6 +1,7 @@
 //! Outputs: CSV tables and plots. Every file is written atomically (temporary file, then
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
+pub mod frequency_plots;
 pub mod plot;
 mod table;
 

@@ -1,0 +1,144 @@
+//! Probes: what a receptance row or column measures.
+//!
+//! A probe is a unit direction `d` at a node, written as weights on the node's DOFs, so that
+//! the probe's mode-shape row is `φ_p = Σ_i w_i Φ[row_i, :]`. For Cartesian DOFs
+//! (`Ux`, `Uy`, `Uz`) the weights are `d`'s components; for a scalar `Radial` DOF (the analytic
+//! ring) the weight is `d · e_r`, the projection of the radial motion on `d`. Directions at a
+//! node of the undeformed revolve with in-plane angle θ = atan2(y, x):
+//! radial `e_r = (cos θ, sin θ, 0)`, tangential `e_t = (−sin θ, cos θ, 0)` (increasing θ),
+//! lateral `z`. Excitation and response use the same probe, so `H_pq` is the displacement
+//! along probe p per unit force along probe q.
+
+use super::FrequencyError;
+use crate::modal_base::{DofKind, ModalBase};
+use faer::Mat;
+
+/// A named direction at a node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Direction {
+    Radial,
+    Tangential,
+    Lateral,
+    X,
+    Y,
+    Z,
+}
+
+impl Direction {
+    /// Parse `radial`, `tangential`, `lateral`, `x`, `y`, `z` (also `r`, `t`).
+    pub fn parse(s: &str) -> Option<Direction> {
+        Some(match s.trim().to_ascii_lowercase().as_str() {
+            "radial" | "r" => Direction::Radial,
+            "tangential" | "t" => Direction::Tangential,
+            "lateral" => Direction::Lateral,
+            "x" => Direction::X,
+            "y" => Direction::Y,
+            "z" => Direction::Z,
+            _ => return None,
+        })
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Direction::Radial => "radial",
+            Direction::Tangential => "tangential",
+            Direction::Lateral => "lateral",
+            Direction::X => "x",
+            Direction::Y => "y",
+            Direction::Z => "z",
+        }
+    }
+
+    /// The unit vector of this direction at `node` (e1 components).
+    pub fn unit_vector(self, base: &ModalBase, node: usize) -> [f64; 3] {
+        let theta = node_theta(base, node);
+        match self {
+            Direction::Radial => [theta.cos(), theta.sin(), 0.0],
+            Direction::Tangential => [-theta.sin(), theta.cos(), 0.0],
+            Direction::Lateral | Direction::Z => [0.0, 0.0, 1.0],
+            Direction::X => [1.0, 0.0, 0.0],
+            Direction::Y => [0.0, 1.0, 0.0],
+        }
+    }
+}
+
+/// In-plane angle θ = atan2(y, x) of a node of the undeformed revolve, in [0, 2π).
+pub fn node_theta(base: &ModalBase, node: usize) -> f64 {
+    let p = base.nodes_undeformed[node];
+    p[1].atan2(p[0]).rem_euclid(crate::units::TWO_PI)
+}
+
+/// One response or excitation probe.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Probe {
+    pub node: usize,
+    /// Short label for tables (`radial`, `x`, `dof:Ux`, `normal`, …).
+    pub label: String,
+    /// (row of Φ, weight).
+    pub weights: Vec<(usize, f64)>,
+}
+
+impl Probe {
+    /// The unit vector `d` (e1) at `node` as a probe.
+    pub fn vector(base: &ModalBase, node: usize, d: [f64; 3], label: &str) -> Result<Probe, FrequencyError> {
+        if node >= base.nodes.len() {
+            return Err(FrequencyError::Probe {
+                node,
+                message: format!("out of range: the model has {} nodes (0..{})", base.nodes.len(), base.nodes.len()),
+            });
+        }
+        let map = base.dof_map();
+        let row = |k: DofKind| map[node][k.code() as usize];
+        let mut weights = Vec::new();
+        for (k, c) in [(DofKind::Ux, d[0]), (DofKind::Uy, d[1]), (DofKind::Uz, d[2])] {
+            if let Some(r) = row(k) {
+                if c != 0.0 {
+                    weights.push((r, c));
+                }
+            }
+        }
+        if let Some(r) = row(DofKind::Radial) {
+            let th = node_theta(base, node);
+            let w = d[0] * th.cos() + d[1] * th.sin();
+            if w.abs() > 1e-12 {
+                weights.push((r, w));
+            }
+        }
+        if weights.is_empty() {
+            return Err(FrequencyError::Probe {
+                node,
+                message: format!("no degree of freedom of this node moves along {label} ({:?})", d),
+            });
+        }
+        Ok(Probe { node, label: label.to_string(), weights })
+    }
+
+    /// A named direction at `node`.
+    pub fn along(base: &ModalBase, node: usize, dir: Direction) -> Result<Probe, FrequencyError> {
+        if node >= base.nodes.len() {
+            return Probe::vector(base, node, [0.0; 3], dir.as_str());
+        }
+        Probe::vector(base, node, dir.unit_vector(base, node), dir.as_str())
+    }
+
+    /// A single DOF (row of Φ).
+    pub fn dof(base: &ModalBase, row: usize) -> Result<Probe, FrequencyError> {
+        let d = base.dofs.get(row).ok_or_else(|| FrequencyError::Invalid(format!("DOF {row} out of range (0..{})", base.n_dofs())))?;
+        Ok(Probe { node: d.node, label: format!("dof:{:?}", d.kind), weights: vec![(row, 1.0)] })
+    }
+}
+
+/// The probes' mode-shape rows, `np × m`.
+pub fn probe_rows(base: &ModalBase, probes: &[Probe]) -> Mat<f64> {
+    let m = base.n_modes();
+    Mat::from_fn(probes.len(), m, |p, k| probes[p].weights.iter().map(|&(r, w)| w * base.phi[(r, k)]).sum())
+}
+
+/// The contact point's node: the contact candidate whose outward normal points most nearly
+/// down (−y), i.e. θ = −π/2 on a ring. Falls back to the lowest node.
+pub fn contact_node(base: &ModalBase) -> usize {
+    if let Some(c) = base.contact.iter().min_by(|a, b| a.normal[1].total_cmp(&b.normal[1])) {
+        return c.node;
+    }
+    (0..base.nodes.len()).min_by(|&a, &b| base.nodes[a][1].total_cmp(&base.nodes[b][1])).unwrap_or(0)
+}
