@@ -175,8 +175,8 @@ impl Poles {
         if values.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
             return Err(err());
         }
-        let vb = e.U().to_owned();
         let ac = to_c64(a.as_ref());
+        let (values, vb) = refine_clusters(&ac, values, e.U().to_owned());
         let av = &ac * &vb;
         let (mut num, mut an, mut vn) = (0.0, 0.0, 0.0);
         for j in 0..n {
@@ -338,4 +338,107 @@ pub(crate) fn foh_weights(l: c64, dt: f64) -> (c64, c64, c64) {
     let w1 = p2 * dt;
     let w0 = p1 * dt - w1;
     (x.exp(), w0, w1)
+}
+
+/// Column-wise relative eigen residuals `‖A v_j − λ_j v_j‖ / (max(|λ_j|, 1e-8‖A‖) ‖v_j‖)`.
+fn column_residuals(a: &Mat<c64>, lambda: &[c64], v: &Mat<c64>) -> Vec<f64> {
+    let n = a.nrows();
+    let mut anorm = 0.0f64;
+    for j in 0..n {
+        for i in 0..n {
+            anorm += a[(i, j)].norm_sqr();
+        }
+    }
+    let anorm = anorm.sqrt();
+    let av = a * v;
+    (0..n)
+        .map(|j| {
+            let (mut r, mut vn) = (0.0, 0.0);
+            for i in 0..n {
+                r += (av[(i, j)] - v[(i, j)] * lambda[j]).norm_sqr();
+                vn += v[(i, j)].norm_sqr();
+            }
+            r.sqrt() / (lambda[j].norm().max(1e-8 * anorm) * vn.sqrt()).max(f64::MIN_POSITIVE)
+        })
+        .collect()
+}
+
+/// Refine inaccurate eigenvectors. faer's general eigen-solver returns accurate eigenvalues but
+/// eigenvectors with errors ~1e-4 for the near-degenerate pairs of a symmetric ring at rest
+/// (clusters of equal ω_k). For every cluster that holds a column with residual > 1e-11: two
+/// steps of block inverse iteration with a shift next to the cluster, orthonormalisation, and
+/// Rayleigh–Ritz on the cluster's subspace.
+fn refine_clusters(a: &Mat<c64>, mut lambda: Vec<c64>, mut v: Mat<c64>) -> (Vec<c64>, Mat<c64>) {
+    let n = a.nrows();
+    let res = column_residuals(a, &lambda, &v);
+    let mut done = vec![false; n];
+    for j in 0..n {
+        if done[j] || res[j] <= 1e-11 {
+            continue;
+        }
+        let scale = lambda[j].norm().max(1.0);
+        let cluster: Vec<usize> = (0..n).filter(|&i| (lambda[i] - lambda[j]).norm() <= 1e-6 * scale).collect();
+        for &i in &cluster {
+            done[i] = true;
+        }
+        let p = cluster.len();
+        let mean = cluster.iter().fold(c64::new(0.0, 0.0), |s, &i| s + lambda[i]) / p as f64;
+        let mu = mean + c64::new(1e-8 * scale * std::f64::consts::FRAC_1_SQRT_2, 1e-8 * scale * std::f64::consts::FRAC_1_SQRT_2);
+        let shifted = Mat::from_fn(n, n, |r, c| a[(r, c)] - if r == c { mu } else { c64::new(0.0, 0.0) });
+        let lu = shifted.partial_piv_lu();
+        let mut y = Mat::from_fn(n, p, |r, c| v[(r, cluster[c])]);
+        for _ in 0..2 {
+            y = faer::linalg::solvers::Solve::solve(&lu, &y);
+            orthonormalise(&mut y);
+        }
+        // Rayleigh–Ritz: G = Yᴴ A Y.
+        let g = y.adjoint() * (a * &y);
+        let gmean = (0..p).fold(c64::new(0.0, 0.0), |s, i| s + g[(i, i)]) / p as f64;
+        let mut dev = 0.0f64;
+        for c in 0..p {
+            for r in 0..p {
+                let d = if r == c { gmean } else { c64::new(0.0, 0.0) };
+                dev = dev.max((g[(r, c)] - d).norm());
+            }
+        }
+        let (vals, vecs) = if p == 1 || dev <= 1e-12 * gmean.norm().max(1.0) {
+            // Numerically a multiple of the identity on the subspace: any orthonormal basis.
+            ((0..p).map(|i| g[(i, i)]).collect::<Vec<_>>(), y.clone())
+        } else {
+            match g.eigen() {
+                Ok(e) => ((0..p).map(|i| e.S()[i]).collect(), &y * e.U()),
+                Err(_) => ((0..p).map(|i| g[(i, i)]).collect(), y.clone()),
+            }
+        };
+        for (c, &col) in cluster.iter().enumerate() {
+            lambda[col] = vals[c];
+            for r in 0..n {
+                v[(r, col)] = vecs[(r, c)];
+            }
+        }
+    }
+    (lambda, v)
+}
+
+/// Modified Gram–Schmidt on the columns (complex inner product).
+fn orthonormalise(y: &mut Mat<c64>) {
+    let (n, p) = (y.nrows(), y.ncols());
+    for c in 0..p {
+        for _ in 0..2 {
+            for k in 0..c {
+                let mut dot = c64::new(0.0, 0.0);
+                for r in 0..n {
+                    dot += y[(r, k)].conj() * y[(r, c)];
+                }
+                for r in 0..n {
+                    let t = y[(r, k)] * dot;
+                    y[(r, c)] -= t;
+                }
+            }
+        }
+        let nrm = (0..n).map(|r| y[(r, c)].norm_sqr()).sum::<f64>().sqrt();
+        for r in 0..n {
+            y[(r, c)] /= nrm;
+        }
+    }
 }

@@ -424,30 +424,3 @@ fn probes_reject_missing_directions_and_nodes() {
     assert!((r.weights[0].1 - 1.0).abs() < 1e-12);
 }
 
-#[test]
-#[ignore]
-fn debug_eigen_columns() {
-    let (_base, model) = foundation();
-    let m = model.m();
-    let mm = model.matrices(0.0);
-    let sc: Vec<f64> = model.omega_k.clone();
-    let n = 2 * m;
-    let a = Mat::from_fn(n, n, |i, j| match (i < m, j < m) {
-        (true, true) => 0.0,
-        (true, false) => if j - m == i { sc[i] } else { 0.0 },
-        (false, true) => -mm.K[(i - m, j)] / sc[j],
-        (false, false) => -mm.C[(i - m, j - m)],
-    });
-    let e = a.eigen().unwrap();
-    let v = e.U();
-    let ac = super::receptance::to_c64(a.as_ref());
-    let av = &ac * v;
-    let mut res: Vec<(f64, usize)> = (0..n).map(|j| {
-        let mut num = 0.0; let mut vn = 0.0;
-        for i in 0..n { num += (av[(i, j)] - v[(i, j)] * e.S()[j]).norm_sqr(); vn += v[(i, j)].norm_sqr(); }
-        ((num / vn).sqrt() / e.S()[j].norm(), j)
-    }).collect();
-    res.sort_by(|a, b| b.0.total_cmp(&a.0));
-    for &(r, j) in res.iter().take(8) { eprintln!("col {j}: rel residual {r:.2e}, λ = {}", e.S()[j]); }
-    let mut ws: Vec<f64> = model.omega_k.clone(); ws.truncate(12); eprintln!("{ws:?}");
-}
