@@ -118,13 +118,17 @@ fn heatmap<DB: DrawingBackend>(
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(e)?;
-    // Levels: top 60 dB of the map.
-    let vmax = map
+    // Levels: 60 dB below the 99.5th percentile of the plotted cells (an undamped resonance,
+    // e.g. a free ring's rigid pair, would otherwise wash the map out); above it saturates.
+    let mut all: Vec<f64> = map
         .downstream_db
         .iter()
         .chain(&map.upstream_db)
-        .flat_map(|r| r.iter().take(n_plot + 1))
-        .fold(f64::NEG_INFINITY, |a, &b| a.max(b));
+        .flat_map(|r| r.iter().take(n_plot + 1).copied())
+        .filter(|v| v.is_finite())
+        .collect();
+    all.sort_by(|a, b| a.total_cmp(b));
+    let vmax = if all.is_empty() { 0.0 } else { all[((all.len() - 1) as f64 * 0.995) as usize] };
     let vmin = vmax - 60.0;
     // At most ~400 frequency rows drawn.
     let nf = map.frequency_hz.len();
@@ -187,7 +191,7 @@ fn heatmap<DB: DrawingBackend>(
         .map_err(e)?;
     chart
         .draw_series(std::iter::once(Text::new(
-            format!("colour: top 60 dB, max {:.1} dB re 1 m/N", vmax),
+            format!("colour: {:.1} … {:.1} dB re 1 m/N (99.5th percentile − 60 dB)", vmax - 60.0, vmax),
             (-kmax * 0.95, f0 + 0.02 * (f_max - f0)),
             ("sans-serif", 13).into_font().color(&WHITE),
         )))
