@@ -241,7 +241,7 @@ impl GreenFunctions {
         let nc = rows.nrows();
         let lambda = model.eigenvalues(omega_spin)?;
         let sigma = lambda.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);
-        if !(sigma > 0.0) {
+        if sigma.is_nan() || sigma <= 0.0 {
             return Err(FrequencyError::NotDecaying { omega_rad_per_s: omega_spin, decay_per_s: sigma });
         }
         let l0 = ((1.0 / tol).ln() / (sigma * dt)).ceil() as usize + 1;
