@@ -17,6 +17,8 @@ pub enum Error {
     Output(#[from] crate::output::OutputError),
     #[error(transparent)]
     Contact(#[from] crate::contact::ContactError),
+    #[error(transparent)]
+    Frequency(#[from] crate::frequency::FrequencyError),
     /// A command-line argument that could not be understood.
     #[error("{0}")]
     Usage(String),
@@ -29,6 +31,7 @@ impl Error {
             Error::Rotation(e) if e.is_numerical() => 1,
             Error::ModalBase(e) if e.is_numerical() => 1,
             Error::Contact(e) if e.is_numerical() => 1,
+            Error::Frequency(e) if e.is_numerical() => 1,
             Error::Output(crate::output::OutputError::Io { .. }) => 1,
             _ => 2,
         }

@@ -3,4 +3,5 @@ mod util;
 mod modal;
 mod rotation;
 mod road;
+mod frequency;
 mod contact;

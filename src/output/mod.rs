@@ -2,6 +2,7 @@
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
 pub mod hub;
+pub mod frequency_plots;
 pub mod plot;
 mod table;
 
