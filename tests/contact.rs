@@ -287,3 +287,35 @@ fn simulate_writes_the_hub_csv_summary_and_plots() {
     assert_eq!(code, 0);
     Scenario::from_toml(&text, std::path::Path::new("printed"), dir.path(), &[]).unwrap();
 }
+
+#[test]
+fn green_and_modal_paths_agree_over_a_cosine_bump() {
+    // DESIGN.md §7: the same scenario by the Green's-function path (IFFT Green's functions,
+    // history convolution, then the force history drives the modal model) and the modal path.
+    let road = "road={ spacing_m = 0.001, lead_in_m = 2.2, section = [{ kind = \"cosine_bump\", height_m = 0.001, length_m = 0.05 }, { kind = \"flat\", length_m = 10.0 }] }";
+    let common = ["speed_kmh=60", road, "duration_s=0.12"];
+    let run = |solver: &str| {
+        let mut sets = common.to_vec();
+        sets.push(solver);
+        let s = sim(&sets);
+        (s.statics.total_n, records(&s))
+    };
+    let (f0m, modal) = run("solver=\"modal\"");
+    let (f0g, green) = run("solver=\"green\"");
+    assert!((f0m - f0g).abs() < 1e-9 * f0m, "static loads differ: {f0m} vs {f0g}");
+    assert_eq!(modal.len(), green.len());
+    let fz0 = modal[0].wrench[2];
+    let rms = |v: &mut dyn Iterator<Item = f64>| {
+        let (mut s, mut n) = (0.0, 0.0);
+        for x in v {
+            s += x * x;
+            n += 1.0;
+        }
+        (s / n).sqrt()
+    };
+    let fluct = rms(&mut modal.iter().map(|r| r.wrench[2] - fz0));
+    let diff = rms(&mut modal.iter().zip(&green).map(|(a, b)| a.wrench[2] - b.wrench[2]));
+    assert!(fluct > 1.0, "the bump should excite the hub: RMS fluctuation {fluct} N");
+    assert!(diff < 0.01 * fluct, "RMS(Fz modal − Fz green) = {diff:.4} N vs RMS fluctuation {fluct:.3} N");
+    eprintln!("green vs modal: RMS difference {diff:.3e} N of {fluct:.3} N fluctuation");
+}

@@ -43,7 +43,8 @@ road_offset_m = 0.0
 # Simulated time, s, and time step as a sample rate, Hz.
 duration_s = 1.0
 sample_rate_hz = 20000.0
-# Solver path: "modal" (exact first-order hold of the diagonalised modal model) or "green".
+# Solver path: "modal" (exact first-order hold of the diagonalised modal model) or "green"
+# (Green's functions of the patch with the force history convolved; slower, the oracle).
 solver = "modal"
 # Above 90 % of the first critical (standing-wave) speed the program warns; at or above it, it
 # refuses unless this is true.

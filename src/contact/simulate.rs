@@ -75,6 +75,9 @@ pub struct Simulation {
     pub s0_m: f64,
     pub statics: StaticState,
     pub foh: FohModal,
+    /// Green's-function path: the patch's discrete Green's functions (vertical, first-order
+    /// hold, by oversampled inverse FFT) and the static remainder `(H_s − h₀) F_s`.
+    pub green: Option<(crate::frequency::GreenFunctions, Vec<f64>)>,
     pub critical_speed_kmh: Option<f64>,
     pub highest_frequency_hz: f64,
     pub warnings: Vec<String>,
@@ -134,9 +137,6 @@ impl Simulation {
     /// Validate and build everything before the first step.
     pub fn prepare(scenario: Scenario) -> Result<Simulation, Error> {
         let sc = scenario;
-        if sc.solver == SolverPath::Green {
-            return Err(field(&sc, "solver", "the Green's-function path is not available yet in this build; use \"modal\"".into()));
-        }
         let tyre = if sc.tyre.ends_with(".toml") || sc.tyre.ends_with(".npz") {
             sc.resolve(&sc.tyre).to_string_lossy().into_owned()
         } else {
@@ -259,6 +259,19 @@ impl Simulation {
         statics.total_n = statics.forces_n.iter().sum();
         let x0 = foh.to_state(&foh.fixed_point(&statics.forces_n));
         statics.eta = x0[..base.n_modes()].to_vec();
+        let green = if sc.solver == SolverPath::Green {
+            let patch = crate::frequency::Patch { nodes: points.nodes.clone(), normals: vec![[0.0, 1.0, 0.0]; nc] };
+            let gf = crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
+                .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
+            // Static remainder: u_static = H_s F_s = h₀ F_s + rest, with H_s the same static
+            // compliance as the modal path's, so both paths start from one equilibrium.
+            let rest: Vec<f64> = (0..nc)
+                .map(|a| (0..nc).map(|b| (hf[(a, b)] - gf.h(0, a, b)) * statics.forces_n[b]).sum())
+                .collect();
+            Some((gf, rest))
+        } else {
+            None
+        };
 
         // Output rows over the state x = [η; η̇].
         let m = base.n_modes();
@@ -329,6 +342,7 @@ impl Simulation {
             s0_m: s0,
             statics,
             foh,
+            green,
             critical_speed_kmh: critical,
             highest_frequency_hz: fmax,
             warnings,
@@ -371,6 +385,15 @@ impl Simulation {
         let mut cut = None;
         let report_every = (self.n_steps / 100).max(1);
         let hub = self.statics.hub_height_m;
+        // Green path: force history relative to the static forces, newest first in a ring.
+        let glen = self.green.as_ref().map(|g| g.0.len).unwrap_or(0);
+        let mut hist = vec![0.0; glen.max(1) * nc];
+        let mut head = 0usize; // slot of F_{n−1} − F_s
+        let mut r_green = vec![0.0; nc];
+        let h0 = match &self.green {
+            Some((g, _)) => g.h0(),
+            None => self.foh.h0.clone(),
+        };
         for n in 1..=self.n_steps {
             let t = n as f64 * self.dt_s;
             if n % 256 == 0 && interrupt.is_some_and(|a| a.load(Ordering::Relaxed)) {
@@ -378,6 +401,23 @@ impl Simulation {
                 break;
             }
             self.foh.predict(&z, &f_prev, &mut zp, &mut r);
+            if let Some((g, rest)) = &self.green {
+                // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
+                r_green.copy_from_slice(rest);
+                for j in 1..glen {
+                    let slot = (head + glen - (j - 1)) % glen;
+                    let df = &hist[slot * nc..(slot + 1) * nc];
+                    if df.iter().all(|v| *v == 0.0) {
+                        continue;
+                    }
+                    let blk = &g.data[j * nc * nc..(j + 1) * nc * nc];
+                    for a in 0..nc {
+                        let row = &blk[a * nc..(a + 1) * nc];
+                        r_green[a] += row.iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
+                    }
+                }
+                r.copy_from_slice(&r_green);
+            }
             let s_hub = self.s0_m + self.speed_m_per_s * t;
             for i in 0..nc {
                 let y = self.road.footprint_height_m(
@@ -390,7 +430,7 @@ impl Simulation {
                 g[i] = y - hub - self.points.y_m[i] - r[i];
             }
             f.copy_from_slice(&f_prev);
-            let st = newton.solve(&self.law, &g, &self.foh.h0, &mut f);
+            let st = newton.solve(&self.law, &g, &h0, &mut f);
             if !st.converged {
                 if !st.residual_n.is_finite() {
                     return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "contact force" }.into());
@@ -401,6 +441,12 @@ impl Simulation {
             nmax = nmax.max(st.iterations);
             worst = worst.max(st.residual_n);
             self.foh.complete(&zp, &f, &mut z);
+            if glen > 0 {
+                head = (head + 1) % glen;
+                for i in 0..nc {
+                    hist[head * nc + i] = f[i] - self.statics.forces_n[i];
+                }
+            }
             // Outputs.
             let mut w = [0.0; 6];
             let total: f64 = f.iter().sum();
