@@ -153,22 +153,9 @@ impl Poles {
         // s_k = ω_k (floored for rigid modes), A' = T A T⁻¹ = [[0, S], [−K S⁻¹, −C]] has all
         // blocks of order ω. Then V = T⁻¹ V', W = V'⁻¹ T.
         let m = model.m();
-        let wmax = model.omega_k.iter().cloned().fold(0.0, f64::max);
-        let sc: Vec<f64> = model.omega_k.iter().map(|&w| w.max(1e-3 * wmax).max(1e-12)).collect();
-        let mm = model.matrices(omega);
+        let sc = model.balance();
         let n = 2 * m;
-        let a = Mat::from_fn(n, n, |i, j| match (i < m, j < m) {
-            (true, true) => 0.0,
-            (true, false) => {
-                if j - m == i {
-                    sc[i]
-                } else {
-                    0.0
-                }
-            }
-            (false, true) => -mm.K[(i - m, j)] / sc[j],
-            (false, false) => -mm.C[(i - m, j - m)],
-        });
+        let a = model.balanced_state_matrix(omega);
         let err = || FrequencyError::Rotation(crate::rotation::RotationError::Eigen { omega_rad_per_s: omega });
         let e = a.eigen().map_err(|_| err())?;
         let values: Vec<c64> = (0..n).map(|i| e.S()[i]).collect();

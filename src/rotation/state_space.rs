@@ -85,7 +85,7 @@ impl RotatingModel {
 
     /// Per-mode scale `w_k` of the balanced state `y = [W η; η̇]`: ω_k, floored at
     /// 1e-3 of the largest (rigid modes).
-    fn balance(&self) -> Vec<f64> {
+    pub fn balance(&self) -> Vec<f64> {
         let wmax = self.omega_k.iter().cloned().fold(1.0, f64::max);
         self.omega_k.iter().map(|&w| w.max(1e-3 * wmax)).collect()
     }
@@ -94,7 +94,7 @@ impl RotatingModel {
     /// A(Ω) itself mixes entries of size 1 and ω_max² (1e8 and more), so an eigen-solver's
     /// backward error ε‖A‖ would put spurious real parts of ~1e-7 on undamped roots; balanced,
     /// ‖A_b‖ ≈ ω_max and the roots are accurate to ε ω_max.
-    fn balanced_state_matrix(&self, omega: f64) -> Mat<f64> {
+    pub fn balanced_state_matrix(&self, omega: f64) -> Mat<f64> {
         let m = self.m();
         let mm = self.matrices(omega);
         let w = self.balance();
