@@ -47,10 +47,7 @@ pub fn run(a: CampbellArgs) -> Result<(), Error> {
     if !(a.max_freq_hz.is_finite() && a.max_freq_hz > 0.0) {
         return Err(Error::Usage(format!("--max-freq-hz {}: must be a finite number > 0", a.max_freq_hz)));
     }
-    let plot = (a.plot != "none").then(|| PathBuf::from(&a.plot));
-    if let Some(p) = &plot {
-        crate::output::plot::plot_kind(p)?;
-    }
+    let plot = super::common::plot_arg(&a.plot)?;
     let damping = a.damping.as_deref().map(Damping::parse_cli).transpose().map_err(Error::Usage)?;
     let base = resolve_model(&a.model)?;
     let damping = damping.unwrap_or_else(|| base.damping.clone());

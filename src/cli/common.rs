@@ -22,18 +22,31 @@ impl From<FormulationArg> for Formulation {
     }
 }
 
+/// Parse one finite number; `bad(why)` builds the error that names the flag and value.
+pub fn parse_finite(t: &str, bad: impl Fn(&str) -> Error) -> Result<f64, Error> {
+    let v: f64 = t.trim().parse().map_err(|_| bad(&format!("'{t}' is not a number")))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad("values must be finite"))
+    }
+}
+
+/// A `--plot` value: a `.png` / `.svg` path (checked before any work), or `none`.
+pub fn plot_arg(s: &str) -> Result<Option<std::path::PathBuf>, Error> {
+    if s == "none" {
+        return Ok(None);
+    }
+    let p = std::path::PathBuf::from(s);
+    crate::output::plot::plot_kind(&p)?;
+    Ok(Some(p))
+}
+
 /// Parse `start:stop:count` (count ≥ 1; count = 1 gives `start`) or a single number.
 pub fn parse_range(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
     let bad = |why: &str| Error::Usage(format!("{flag} '{s}': {why} (expected START:STOP:COUNT or a number)"));
     let parts: Vec<&str> = s.split(':').collect();
-    let num = |t: &str| -> Result<f64, Error> {
-        let v: f64 = t.trim().parse().map_err(|_| bad(&format!("'{t}' is not a number")))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(bad("values must be finite"))
-        }
-    };
+    let num = |t: &str| parse_finite(t, bad);
     match parts.len() {
         1 => Ok(vec![num(parts[0])?]),
         3 => {

@@ -36,10 +36,7 @@ pub fn run(a: DispersionArgs) -> Result<(), Error> {
     if freqs.iter().any(|f| *f < 0.0) {
         return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be ≥ 0", a.freq_hz)));
     }
-    let plot = (a.plot != "none").then(|| PathBuf::from(&a.plot));
-    if let Some(p) = &plot {
-        crate::output::plot::plot_kind(p)?;
-    }
+    let plot = super::common::plot_arg(&a.plot)?;
     let s = a.speed.setup()?;
     if let Some(line) = s.base.lines.first() {
         if a.max_n > line.nodes.len() / 2 {

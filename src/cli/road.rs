@@ -91,14 +91,7 @@ pub fn run(c: RoadCommand) -> Result<(), Error> {
 fn parse_pair(flag: &str, s: &str, sep: char) -> Result<(f64, Option<f64>), Error> {
     let bad = |why: &str| Error::Usage(format!("{flag} '{s}': {why}"));
     let mut it = s.split(sep);
-    let num = |t: &str| -> Result<f64, Error> {
-        let v: f64 = t.trim().parse().map_err(|_| bad(&format!("'{t}' is not a number")))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(bad("values must be finite"))
-        }
-    };
+    let num = |t: &str| super::common::parse_finite(t, bad);
     let a = num(it.next().unwrap_or(""))?;
     let b = it.next().map(num).transpose()?;
     if it.next().is_some() {
