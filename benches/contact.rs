@@ -1,6 +1,9 @@
 //! Harness-free bench: real-time factor (simulated seconds per wall-clock second) of the
-//! modal path, ring on foundation, 41 contact points, 20 kHz, 1 s over ISO 8608 class C,
-//! with 100 and 300 modes. Prints one line per case.
+//! contact loop, ring on foundation, 41 contact points, 20 kHz, 1 s over ISO 8608 class C,
+//! with 100 and 300 modes, both solver paths (`ROLLTYRE_BENCH_PATHS=modal` for one,
+//! `ROLLTYRE_BENCH_MODES=100` for one size). Prints one
+//! line per case, with the real-time factor by wall clock and by the thread's CPU time (the
+//! second is the honest figure on a shared machine).
 use rolltyre::contact::scenario::Scenario;
 use rolltyre::contact::simulate::Simulation;
 
@@ -8,7 +11,10 @@ fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` runs this too: keep that quick.
     let quick = !std::env::args().any(|a| a == "--bench");
     let duration = if quick { "0.01" } else { "1.0" };
-    for (label, tyre) in [("100 modes", "ring-fe-foundation"), ("300 modes", "MODEL300")] {
+    let paths: Vec<String> = std::env::var("ROLLTYRE_BENCH_PATHS").unwrap_or_else(|_| "modal,green".into()).split(',').map(String::from).collect();
+    let sizes = std::env::var("ROLLTYRE_BENCH_MODES").unwrap_or_else(|_| "100,300".into());
+    let cases = paths.iter().flat_map(|p| [(p.as_str(), "100 modes", "ring-fe-foundation"), (p.as_str(), "300 modes", "MODEL300")]);
+    for (path, label, tyre) in cases.filter(|c| sizes.split(',').any(|s| c.1.starts_with(s))) {
         let dir = std::env::temp_dir().join(format!("rolltyre-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let tyre_arg = if tyre == "MODEL300" {
@@ -22,7 +28,7 @@ fn main() {
         } else {
             tyre.to_string()
         };
-        let mut sets = vec![format!("tyre={tyre_arg}"), format!("duration_s={duration}"), "contact.window_deg=36".into()];
+        let mut sets = vec![format!("solver={path}"), format!("tyre={tyre_arg}"), format!("duration_s={duration}"), "contact.window_deg=36".into()];
         if tyre == "MODEL300" {
             // 300 modes reach ~22 kHz at speed: the time step must resolve them.
             sets.push("sample_rate_hz=50000".into());
@@ -31,15 +37,26 @@ fn main() {
         let t0 = std::time::Instant::now();
         let sim = Simulation::prepare(sc).unwrap();
         let prep = t0.elapsed().as_secs_f64();
+        let c0 = thread_cpu_s();
         let out = sim.run(None, |_| {}).unwrap();
+        let cpu = thread_cpu_s() - c0;
         let simulated = out.records.len() as f64 * sim.dt_s;
         println!(
-            "contact/modal {label}: {} points, {:.0} Hz, {simulated} s simulated in {:.3} s (prepare {prep:.2} s): real-time factor {:.2}",
+            "contact/{path} {label}: {} points, {:.0} Hz, {simulated} s simulated in {:.3} s wall, {cpu:.3} s CPU (prepare {prep:.2} s): real-time factor {:.1} (wall), {:.1} (CPU)",
             sim.points.len(),
             1.0 / sim.dt_s,
             out.wall_s,
-            simulated / out.wall_s
+            simulated / out.wall_s,
+            simulated / cpu
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+}
+
+/// CPU time of the calling thread, s.
+fn thread_cpu_s() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid timespec out-pointer and a clock id libc knows.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }

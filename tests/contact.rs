@@ -179,6 +179,67 @@ fn the_newton_solution_does_not_depend_on_the_start_guess() {
 }
 
 #[test]
+fn the_fused_step_equals_the_two_pass_first_order_hold_and_folding_keeps_one_root_per_pair() {
+    let base = load_model("ring-fe-foundation").unwrap();
+    let model = RotatingModel::new(&base, Formulation::Inertial, &base.damping, DerivativeMethod::Auto).unwrap();
+    let omega = -55.6;
+    let points = ContactPoints::window(&base, 0.4).unwrap();
+    let nc = points.len();
+    let foh = FohModal::new(&model, omega, &points.rows, 5e-5).unwrap();
+    let m = base.n_modes();
+    // Underdamped everywhere: one kept root per conjugate pair, Im λ > 0.
+    assert_eq!(foh.n_states(), m, "kept {} roots of {}", foh.n_states(), 2 * m);
+    assert!(foh.lambda.iter().all(|l| l.im > 0.0));
+    // The folded to_state(to_modal(x)) is the identity on real states.
+    let x0: Vec<f64> = (0..2 * m).map(|i| ((i * 37 % 11) as f64 - 5.0) * if i < m { 1e-5 } else { 1e-2 }).collect();
+    let back = foh.to_state(&foh.to_modal(&x0));
+    let scale = x0.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    for i in 0..2 * m {
+        assert!((back[i] - x0[i]).abs() < 1e-9 * scale, "x[{i}]: got {} expected {}", back[i], x0[i]);
+    }
+    // Seeded forces; the two-pass oracle and the fused step give the same responses and states.
+    let force = |n: usize, i: usize| if (i + n / 7) % 3 == 0 { 0.0 } else { 100.0 * (1.0 + ((n * 13 + i * 7) % 17) as f64 / 17.0) };
+    let mut z = foh.to_modal(&x0);
+    let f0: Vec<f64> = (0..nc).map(|i| force(0, i)).collect();
+    let mut y = foh.start(&z, &f0);
+    let mut zp = vec![c64::new(0.0, 0.0); foh.n_states()];
+    let (mut r1, mut r2) = (vec![0.0; nc], vec![0.0; nc]);
+    let mut f_prev = f0;
+    for n in 1..=2000 {
+        let f: Vec<f64> = (0..nc).map(|i| force(n, i)).collect();
+        foh.predict(&z, &f_prev, &mut zp, &mut r1);
+        foh.response(&y, &mut r2);
+        for i in 0..nc {
+            assert!((r1[i] - r2[i]).abs() < 1e-10 * r1[i].abs().max(1e-6), "step {n} point {i}: fused {} vs two-pass {}", r2[i], r1[i]);
+        }
+        foh.complete(&zp, &f, &mut z);
+        let zf = foh.state_of(&y, &f);
+        for k in 0..foh.n_states() {
+            assert!((zf[k] - z[k]).norm() < 1e-10 * z[k].norm().max(1e-9), "step {n} state {k}: fused {} vs two-pass {}", zf[k], z[k]);
+        }
+        foh.advance(&mut y, &f);
+        f_prev = f;
+    }
+}
+
+#[test]
+fn the_small_active_set_lu_solves_like_faer() {
+    use faer::linalg::solvers::Solve;
+    use rolltyre::contact::newton::SmallLu;
+    for n in [1usize, 2, 5, 17, 41] {
+        let a = Mat::from_fn(n, n, |i, j| if i == j { 3.0 + i as f64 * 0.1 } else { ((i * 7 + j * 3) % 5) as f64 * 0.2 - 0.4 });
+        let b: Vec<f64> = (0..n).map(|i| (i as f64).sin() + 0.5).collect();
+        let lu = SmallLu::new(n, (0..n * n).map(|k| a[(k / n, k % n)]).collect());
+        let mut x = b.clone();
+        lu.solve_in_place(&mut x);
+        let want = a.partial_piv_lu().solve(Mat::from_fn(n, 1, |i, _| b[i]));
+        for i in 0..n {
+            assert!((x[i] - want[(i, 0)]).abs() < 1e-12, "n = {n}, x[{i}]: got {} expected {}", x[i], want[(i, 0)]);
+        }
+    }
+}
+
+#[test]
 fn undamped_free_vibration_conserves_the_jacobi_integral_over_1e5_steps() {
     let base = load_model("ring-fe-foundation").unwrap();
     let model = RotatingModel::new(&base, Formulation::Inertial, &Damping::None, DerivativeMethod::Auto).unwrap();
@@ -205,7 +266,7 @@ fn undamped_free_vibration_conserves_the_jacobi_integral_over_1e5_steps() {
     let e0 = energy(&x0);
     let mut z = foh.to_modal(&x0);
     let zero = vec![0.0; points.len()];
-    let mut zp = vec![c64::new(0.0, 0.0); 2 * m];
+    let mut zp = vec![c64::new(0.0, 0.0); foh.n_states()];
     let mut r = vec![0.0; points.len()];
     let mut worst = 0.0f64;
     for n in 1..=100_000 {

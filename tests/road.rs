@@ -258,6 +258,42 @@ fn footprint_average_and_envelope_are_exact_on_a_cleat() {
     assert_eq!(r.footprint_height_m(1.01, 0.0, 0.0, 0.0, FootprintMode::Average), r.height_m(1.01, 0.0));
 }
 
+#[test]
+fn footprint_mean_from_the_cumulative_integral_equals_the_trapezoid_over_breakpoints() {
+    // A rough profile on an irregular axis; windows of all sizes, some past either end.
+    let mut seed = 0x2545f4914f6cdd1du64;
+    let mut rnd = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut x = vec![-1.0];
+    for _ in 0..2000 {
+        let last = *x.last().unwrap();
+        x.push(last + 1e-4 + 2e-3 * rnd());
+    }
+    let h: Vec<f64> = x.iter().map(|s| 0.003 * (7.0 * s).sin() + 0.5 + 1e-3 * rnd()).collect();
+    let axis = road::Axis::Nodes(x.clone());
+    let p = road::Profile::new(axis.clone(), h);
+    let (lo, hi) = (x[0], *x.last().unwrap());
+    let mut worst = 0.0f64;
+    for _ in 0..5000 {
+        let c = lo - 0.01 + (hi - lo + 0.02) * rnd();
+        let hl = 0.05 * rnd() * rnd();
+        let (mut sum, mut wsum) = (0.0, 0.0);
+        axis.for_each_break(c - hl, c + hl, |s, w| {
+            sum += w * p.height_m(s);
+            wsum += w;
+        });
+        let want = sum / wsum;
+        let got = p.mean_m(c - hl, c + hl);
+        assert!((got - want).abs() < 1e-12, "window {c} ± {hl}: got {got}, expected {want}");
+        worst = worst.max((got - want).abs());
+    }
+    eprintln!("cumulative-integral mean vs trapezoid: worst difference {worst:.1e} m");
+}
+
 // ---------- .road.toml ----------
 
 #[test]

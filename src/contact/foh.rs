@@ -12,6 +12,19 @@
 //! (series in λΔt when |λΔt| < 1e-3, so λ = 0 works). The response is `u_{n+1} = r + H₀ F_{n+1}`
 //! with `r = Re(C V (E z_n + β₀ V⁻¹B F_n))` and the instantaneous compliance
 //! `H₀ = Re(C V β₁ V⁻¹B)`, which is what makes the contact step implicit.
+//!
+//! **Conjugate pairs folded.** A is real, so its complex eigenvalues come in pairs λ, λ̄ whose
+//! rank-one projectors `v_k w_kᵀ` are complex conjugates; for a real state and real forces the
+//! pair's contributions to any real output are conjugate too. Only the member with Im λ > 0 is
+//! kept, with its output rows doubled; real eigenvalues are kept once. The state z therefore
+//! has `m` entries for an underdamped model, not `2m`, and every real output is `Re(a · z)`.
+//!
+//! **Fused step.** The time loop carries the *predicted* state `y_n = E z_{n−1} + β₀ V⁻¹B F_{n−1}`
+//! (the free part of the step), from which `r = Re(C V y)`; once F_n is known
+//! `y_{n+1} = E y_n + (E β₁ + β₀) V⁻¹B F_n`, one pass over the state per step, and the true state
+//! is `z_n = y_n + β₁ V⁻¹B F_n` wherever it is needed (outputs fold that term into their rows:
+//! [`OutputRows`]). [`FohModal::predict`] and [`FohModal::complete`] are the plain two-pass
+//! form, kept as the oracle of the fused one.
 
 use super::ContactError;
 use crate::rotation::RotatingModel;
@@ -34,25 +47,98 @@ pub fn hold_weights(lambda: c64, dt: f64) -> (c64, c64, c64) {
     }
 }
 
+/// A complex matrix stored as two real row-major arrays (structure of arrays), so that the
+/// hot loops are plain real dot products and axpys that vectorise.
+#[derive(Debug, Clone, Default)]
+pub struct SplitMat {
+    pub rows: usize,
+    pub cols: usize,
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+}
+
+impl SplitMat {
+    fn zeros(rows: usize, cols: usize) -> SplitMat {
+        SplitMat { rows, cols, re: vec![0.0; rows * cols], im: vec![0.0; rows * cols] }
+    }
+    fn set(&mut self, i: usize, j: usize, v: c64) {
+        self.re[i * self.cols + j] = v.re;
+        self.im[i * self.cols + j] = v.im;
+    }
+    fn get(&self, i: usize, j: usize) -> c64 {
+        c64::new(self.re[i * self.cols + j], self.im[i * self.cols + j])
+    }
+    fn row(&self, i: usize) -> (&[f64], &[f64]) {
+        let r = i * self.cols..(i + 1) * self.cols;
+        (&self.re[r.clone()], &self.im[r])
+    }
+}
+
+/// The state of the fused step: the predicted modal state `y` (split into re/im).
+#[derive(Debug, Clone)]
+pub struct StepState {
+    pub re: Vec<f64>,
+    pub im: Vec<f64>,
+}
+
+/// Real outputs `Re(a · z) = Re(a · y) + (Re(a β₁ V⁻¹B)) · F` evaluated on the fused step's
+/// predicted state `y` and the current forces `F`.
+#[derive(Debug, Clone, Default)]
+pub struct OutputRows {
+    a: SplitMat,
+    /// rows × Nc: `Re(a β₁ V⁻¹B)`.
+    af: Vec<f64>,
+    nc: usize,
+}
+
+impl OutputRows {
+    pub fn len(&self) -> usize {
+        self.a.rows
+    }
+    pub fn is_empty(&self) -> bool {
+        self.a.rows == 0
+    }
+    /// `out[r] = Re(a_r · z)` for the state `z = y + β₁ V⁻¹B f`.
+    pub fn eval(&self, y: &StepState, f: &[f64], out: &mut [f64]) {
+        for r in 0..self.a.rows {
+            let (ar, ai) = self.a.row(r);
+            let mut s = kernels::re_dot(ar, ai, &y.re, &y.im);
+            let af = &self.af[r * self.nc..(r + 1) * self.nc];
+            for i in 0..self.nc {
+                if f[i] != 0.0 {
+                    s += af[i] * f[i];
+                }
+            }
+            out[r] = s;
+        }
+    }
+}
+
 /// The discretised modal model of one run (one speed, one time step, one patch).
 #[derive(Debug, Clone)]
 pub struct FohModal {
     pub dt_s: f64,
-    /// Number of modes m (states 2m).
+    /// Number of modes m (the full state has 2m entries).
     pub m: usize,
     pub nc: usize,
+    /// The kept eigenvalues (Im λ > 0, and the real ones).
     pub lambda: Vec<c64>,
+    /// 2 for a kept member of a conjugate pair, 1 for a real eigenvalue.
+    weight: Vec<f64>,
     e: Vec<c64>,
-    /// (2m × Nc) row-major: β₀ (V⁻¹B).
-    w0: Vec<c64>,
-    /// (2m × Nc) row-major: β₁ (V⁻¹B).
-    w1: Vec<c64>,
-    /// (Nc × 2m) row-major: C V.
-    cv: Vec<c64>,
+    /// (n × Nc): β₀ (V⁻¹B), β₁ (V⁻¹B), V⁻¹B.
+    w0: SplitMat,
+    w1: SplitMat,
+    vb: SplitMat,
+    /// (Nc × n): (E β₁ + β₀) V⁻¹B, transposed, for the fused step.
+    w2t: SplitMat,
+    /// (Nc × n): weight · C V.
+    cv: SplitMat,
+    e_re: Vec<f64>,
+    e_im: Vec<f64>,
     /// Instantaneous compliance H₀ (Nc × Nc), m/N.
     pub h0: Mat<f64>,
-    /// (2m × Nc) row-major: V⁻¹B.
-    vb: Vec<c64>,
+    /// 2m × n: the kept columns of V, and n × 2m: the kept rows of V⁻¹.
     v: Mat<c64>,
     vinv: Mat<c64>,
 }
@@ -63,10 +149,10 @@ impl FohModal {
         let m = model.m();
         let nc = c.nrows();
         let eig = model.eigen(omega).map_err(|e| ContactError::Numerical(e.to_string()))?;
-        let v = eig.vectors;
-        let vinv = v.partial_piv_lu().inverse();
+        let vfull = eig.vectors;
+        let vinv_full = vfull.partial_piv_lu().inverse();
         // Check the inverse: ‖V V⁻¹ − I‖ (defective models, e.g. free rings, fail here).
-        let prod = &v * &vinv;
+        let prod = &vfull * &vinv_full;
         let mut worst = 0.0f64;
         for i in 0..2 * m {
             for j in 0..2 * m {
@@ -79,13 +165,31 @@ impl FohModal {
                 "the state matrix is not diagonalisable to working accuracy (‖VV⁻¹ − I‖ = {worst:.1e}); a free tyre with rigid-body modes cannot roll on the modal path"
             )));
         }
-        let n2 = 2 * m;
-        let mut e = vec![c64::new(0.0, 0.0); n2];
-        let mut w0 = vec![c64::new(0.0, 0.0); n2 * nc];
-        let mut w1 = vec![c64::new(0.0, 0.0); n2 * nc];
-        let mut vb = vec![c64::new(0.0, 0.0); n2 * nc];
-        for k in 0..n2 {
-            let (ek, b0, b1) = hold_weights(eig.values[k], dt);
+        // Keep one member of each conjugate pair (Im λ > 0) and the real eigenvalues.
+        let is_real = |z: c64| z.im.abs() <= 1e-14 * z.norm();
+        let (mut kept, mut weight, mut n_neg) = (Vec::new(), Vec::new(), 0usize);
+        for (k, z) in eig.values.iter().enumerate() {
+            if is_real(*z) {
+                kept.push(k);
+                weight.push(1.0);
+            } else if z.im > 0.0 {
+                kept.push(k);
+                weight.push(2.0);
+            } else {
+                n_neg += 1;
+            }
+        }
+        if n_neg != weight.iter().filter(|w| **w == 2.0).count() {
+            return Err(ContactError::Numerical("the eigenvalues of the real state matrix are not in conjugate pairs".into()));
+        }
+        let n = kept.len();
+        let v = Mat::from_fn(2 * m, n, |i, k| vfull[(i, kept[k])]);
+        let vinv = Mat::from_fn(n, 2 * m, |k, j| vinv_full[(kept[k], j)]);
+        let lambda: Vec<c64> = kept.iter().map(|&k| eig.values[k]).collect();
+        let (mut w0, mut w1, mut vb, mut w2t) = (SplitMat::zeros(n, nc), SplitMat::zeros(n, nc), SplitMat::zeros(n, nc), SplitMat::zeros(nc, n));
+        let mut e = vec![c64::new(0.0, 0.0); n];
+        for k in 0..n {
+            let (ek, b0, b1) = hold_weights(lambda[k], dt);
             e[k] = ek;
             for i in 0..nc {
                 // (V⁻¹B)_{k,i} = Σ_j V⁻¹[k, m + j] C[i, j].
@@ -93,43 +197,38 @@ impl FohModal {
                 for j in 0..m {
                     s += vinv[(k, m + j)] * c[(i, j)];
                 }
-                vb[k * nc + i] = s;
-                w0[k * nc + i] = b0 * s;
-                w1[k * nc + i] = b1 * s;
+                vb.set(k, i, s);
+                w0.set(k, i, b0 * s);
+                w1.set(k, i, b1 * s);
+                w2t.set(i, k, (ek * b1 + b0) * s);
             }
         }
-        let mut cv = vec![c64::new(0.0, 0.0); nc * n2];
+        let mut cv = SplitMat::zeros(nc, n);
         for i in 0..nc {
-            for k in 0..n2 {
+            for k in 0..n {
                 let mut s = c64::new(0.0, 0.0);
                 for j in 0..m {
                     s += v[(j, k)] * c[(i, j)];
                 }
-                cv[i * n2 + k] = s;
+                cv.set(i, k, s * weight[k]);
             }
         }
-        let h0 = Mat::from_fn(nc, nc, |i, j| {
-            let mut s = 0.0;
-            for k in 0..n2 {
-                s += (cv[i * n2 + k] * w1[k * nc + j]).re;
-            }
-            s
-        });
-        Ok(FohModal { dt_s: dt, m, nc, lambda: eig.values, e, w0, w1, cv, h0, vb, v, vinv })
+        let h0 = Mat::from_fn(nc, nc, |i, j| (0..n).map(|k| (cv.get(i, k) * w1.get(k, j)).re).sum());
+        let (e_re, e_im) = (e.iter().map(|z| z.re).collect(), e.iter().map(|z| z.im).collect());
+        Ok(FohModal { dt_s: dt, m, nc, lambda, weight, e, w0, w1, vb, w2t, cv, e_re, e_im, h0, v, vinv })
     }
 
-    /// Number of complex states 2m.
+    /// Number of kept complex states (m for an underdamped model; see the module doc).
     pub fn n_states(&self) -> usize {
-        2 * self.m
+        self.lambda.len()
     }
 
     /// The equilibrium under constant forces `f`: `z_k = −(V⁻¹B f)_k / λ_k`, the fixed point
     /// of the step (so a static start does not move at all). Needs λ_k ≠ 0.
     pub fn fixed_point(&self, f: &[f64]) -> Vec<c64> {
-        let nc = self.nc;
         (0..self.n_states())
             .map(|k| {
-                let s = (0..nc).fold(c64::new(0.0, 0.0), |a, i| a + self.vb[k * nc + i] * f[i]);
+                let s = (0..self.nc).fold(c64::new(0.0, 0.0), |a, i| a + self.vb.get(k, i) * f[i]);
                 -s / self.lambda[k]
             })
             .collect()
@@ -138,72 +237,95 @@ impl FohModal {
     /// Static patch displacement under constant forces, from the fixed point: Re(C V z).
     pub fn static_response(&self, f: &[f64], out: &mut [f64]) {
         let z = self.fixed_point(f);
-        let n2 = self.n_states();
         for i in 0..self.nc {
-            out[i] = (0..n2).map(|k| (self.cv[i * n2 + k] * z[k]).re).sum();
+            out[i] = (0..self.n_states()).map(|k| (self.cv.get(i, k) * z[k]).re).sum();
         }
     }
 
-    /// z = V⁻¹ x for a real state x = [η; η̇].
+    /// z = V⁻¹ x for a real state x = [η; η̇] (the kept components).
     pub fn to_modal(&self, x: &[f64]) -> Vec<c64> {
-        let n2 = self.n_states();
-        (0..n2).map(|k| (0..n2).fold(c64::new(0.0, 0.0), |a, j| a + self.vinv[(k, j)] * x[j])).collect()
+        (0..self.n_states()).map(|k| (0..2 * self.m).fold(c64::new(0.0, 0.0), |a, j| a + self.vinv[(k, j)] * x[j])).collect()
     }
 
-    /// x = Re(V z).
+    /// x = Re(V z) over both members of every pair.
     pub fn to_state(&self, z: &[c64]) -> Vec<f64> {
-        let n2 = self.n_states();
-        (0..n2).map(|i| (0..n2).fold(0.0, |a, k| a + (self.v[(i, k)] * z[k]).re)).collect()
+        (0..2 * self.m).map(|i| (0..self.n_states()).fold(0.0, |a, k| a + self.weight[k] * (self.v[(i, k)] * z[k]).re)).collect()
     }
 
-    /// The eigenvector matrix V (2m × 2m).
-    pub fn vectors(&self) -> &Mat<c64> {
-        &self.v
+    /// Row vector `a` such that `Re(a · z) = q · x` for a real row `q` over x = [η; η̇].
+    pub fn state_row(&self, q: &[f64]) -> Vec<c64> {
+        (0..self.n_states())
+            .map(|k| (0..2 * self.m).fold(c64::new(0.0, 0.0), |a, i| a + self.v[(i, k)] * q[i]) * self.weight[k])
+            .collect()
     }
 
-    /// Free part of the step: `zp = E z + β₀ V⁻¹B F_n` and `r = Re(C V zp)`, the patch
-    /// displacement at t_{n+1} without the contribution of F_{n+1}.
+    /// Free part of the step (two-pass oracle form): `zp = E z + β₀ V⁻¹B F_n` and
+    /// `r = Re(C V zp)`, the patch displacement at t_{n+1} without the contribution of F_{n+1}.
     pub fn predict(&self, z: &[c64], f_n: &[f64], zp: &mut [c64], r: &mut [f64]) {
-        let (n2, nc) = (self.n_states(), self.nc);
-        for k in 0..n2 {
-            let row = &self.w0[k * nc..(k + 1) * nc];
+        let (n, nc) = (self.n_states(), self.nc);
+        for k in 0..n {
             let mut s = self.e[k] * z[k];
             for i in 0..nc {
-                if f_n[i] != 0.0 {
-                    s += row[i] * f_n[i];
-                }
+                s += self.w0.get(k, i) * f_n[i];
             }
             zp[k] = s;
         }
         for i in 0..nc {
-            let row = &self.cv[i * n2..(i + 1) * n2];
-            let mut s = 0.0;
-            for k in 0..n2 {
-                s += row[k].re * zp[k].re - row[k].im * zp[k].im;
-            }
-            r[i] = s;
+            r[i] = (0..n).map(|k| (self.cv.get(i, k) * zp[k]).re).sum();
         }
     }
 
-    /// Complete the step: `z = zp + β₁ V⁻¹B F_{n+1}`.
+    /// Complete the step (two-pass oracle form): `z = zp + β₁ V⁻¹B F_{n+1}`.
     pub fn complete(&self, zp: &[c64], f_next: &[f64], z: &mut [c64]) {
-        let nc = self.nc;
         for k in 0..self.n_states() {
-            let row = &self.w1[k * nc..(k + 1) * nc];
             let mut s = zp[k];
-            for i in 0..nc {
-                if f_next[i] != 0.0 {
-                    s += row[i] * f_next[i];
-                }
+            for i in 0..self.nc {
+                s += self.w1.get(k, i) * f_next[i];
             }
             z[k] = s;
         }
     }
 
-    /// Row vector `a` (1 × 2m) such that `Re(a · z) = q · x` for a real row `q` over x.
-    pub fn state_row(&self, q: &[f64]) -> Vec<c64> {
-        let n2 = self.n_states();
-        (0..n2).map(|k| (0..n2).fold(c64::new(0.0, 0.0), |a, i| a + self.v[(i, k)] * q[i])).collect()
+    /// The fused step's state for step 1 from the state `z₀` at t = 0 under forces `f₀`:
+    /// `y₁ = E z₀ + β₀ V⁻¹B f₀`.
+    pub fn start(&self, z0: &[c64], f0: &[f64]) -> StepState {
+        let mut zp = vec![c64::new(0.0, 0.0); self.n_states()];
+        let mut r = vec![0.0; self.nc];
+        self.predict(z0, f0, &mut zp, &mut r);
+        StepState { re: zp.iter().map(|z| z.re).collect(), im: zp.iter().map(|z| z.im).collect() }
+    }
+
+    /// `r = Re(C V y)`: the patch displacement without the step's own force.
+    pub fn response(&self, y: &StepState, r: &mut [f64]) {
+        kernels::mat_re_dot(&self.cv, &y.re, &y.im, r);
+    }
+
+    /// `y ← E y + (E β₁ + β₀) V⁻¹B F`, with F the forces just solved for.
+    pub fn advance(&self, y: &mut StepState, f: &[f64]) {
+        kernels::advance(&self.e_re, &self.e_im, &self.w2t, f, &mut y.re, &mut y.im);
+    }
+
+    /// The true state `z = y + β₁ V⁻¹B F` at the step where `y` was predicted and F solved.
+    pub fn state_of(&self, y: &StepState, f: &[f64]) -> Vec<c64> {
+        (0..self.n_states())
+            .map(|k| (0..self.nc).fold(c64::new(y.re[k], y.im[k]), |a, i| a + self.w1.get(k, i) * f[i]))
+            .collect()
+    }
+
+    /// Bundle rows from [`FohModal::state_row`] for evaluation on the fused step.
+    pub fn output_rows(&self, rows: &[Vec<c64>]) -> OutputRows {
+        let (n, nc) = (self.n_states(), self.nc);
+        let mut a = SplitMat::zeros(rows.len(), n);
+        let mut af = vec![0.0; rows.len() * nc];
+        for (r, row) in rows.iter().enumerate() {
+            for k in 0..n {
+                a.set(r, k, row[k]);
+            }
+            for i in 0..nc {
+                af[r * nc + i] = (0..n).map(|k| (row[k] * self.w1.get(k, i)).re).sum();
+            }
+        }
+        OutputRows { a, af, nc }
     }
 }
 
@@ -211,4 +333,119 @@ impl FohModal {
 #[inline]
 pub fn re_dot(a: &[c64], z: &[c64]) -> f64 {
     a.iter().zip(z).map(|(a, z)| a.re * z.re - a.im * z.im).sum()
+}
+
+/// The hot loops, written so that they vectorise, and compiled twice on x86-64: for the
+/// baseline and for AVX2 (chosen at run time). The partial sums are explicit (eight lanes) and
+/// no fused multiply-add is used, so both versions do the same operations in the same order
+/// and give bit-identical results on any machine.
+mod kernels {
+    use super::SplitMat;
+
+    const LANES: usize = 8;
+
+    #[inline(always)]
+    fn re_dot_body(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
+        let n = ar.len().min(ai.len()).min(yr.len()).min(yi.len());
+        let (ar, ai, yr, yi) = (&ar[..n], &ai[..n], &yr[..n], &yi[..n]);
+        let mut acc = [0.0f64; LANES];
+        let (mut car, mut cai, mut cyr, mut cyi) = (ar.chunks_exact(LANES), ai.chunks_exact(LANES), yr.chunks_exact(LANES), yi.chunks_exact(LANES));
+        for (((a, b), c), d) in (&mut car).zip(&mut cai).zip(&mut cyr).zip(&mut cyi) {
+            for l in 0..LANES {
+                acc[l] += a[l] * c[l] - b[l] * d[l];
+            }
+        }
+        let mut s = 0.0;
+        for (((a, b), c), d) in car.remainder().iter().zip(cai.remainder()).zip(cyr.remainder()).zip(cyi.remainder()) {
+            s += a * c - b * d;
+        }
+        let mut t = 0.0;
+        for a in acc {
+            t += a;
+        }
+        t + s
+    }
+
+    #[inline(always)]
+    fn mat_re_dot_body(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        let c = a.cols;
+        for (i, o) in out.iter_mut().enumerate().take(a.rows) {
+            *o = re_dot_body(&a.re[i * c..(i + 1) * c], &a.im[i * c..(i + 1) * c], yr, yi);
+        }
+    }
+
+    #[inline(always)]
+    fn advance_body(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
+        let n = w.cols;
+        let (er, ei, yr, yi) = (&er[..n], &ei[..n], &mut yr[..n], &mut yi[..n]);
+        for (((a, b), c), d) in yr.iter_mut().zip(yi.iter_mut()).zip(er).zip(ei) {
+            let (x, y) = (*a, *b);
+            *a = c * x - d * y;
+            *b = c * y + d * x;
+        }
+        for (i, &fi) in f.iter().enumerate() {
+            if fi != 0.0 {
+                let (wr, wi) = (&w.re[i * n..(i + 1) * n], &w.im[i * n..(i + 1) * n]);
+                for (y, w) in yr.iter_mut().zip(wr) {
+                    *y += w * fi;
+                }
+                for (y, w) in yi.iter_mut().zip(wi) {
+                    *y += w * fi;
+                }
+            }
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn mat_re_dot_avx2(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        mat_re_dot_body(a, yr, yi, out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn advance_avx2(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
+        advance_body(er, ei, w, f, yr, yi)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn re_dot_avx2(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
+        re_dot_body(ar, ai, yr, yi)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    fn has_avx2() -> bool {
+        std::is_x86_feature_detected!("avx2")
+    }
+
+    /// `out[i] = Re(a_i · y)` for every row of `a`.
+    pub fn mat_re_dot(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { mat_re_dot_avx2(a, yr, yi, out) };
+        }
+        mat_re_dot_body(a, yr, yi, out)
+    }
+
+    /// `Re(a · y)`.
+    pub fn re_dot(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { re_dot_avx2(ar, ai, yr, yi) };
+        }
+        re_dot_body(ar, ai, yr, yi)
+    }
+
+    /// `y ← E ∘ y + Σ_i w_i f_i` (rows of `w` over the force index).
+    pub fn advance(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { advance_avx2(er, ei, w, f, yr, yi) };
+        }
+        advance_body(er, ei, w, f, yr, yi)
+    }
 }

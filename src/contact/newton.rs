@@ -3,11 +3,13 @@
 //! Residual `R(F) = F − p(g − H₀F)`, Jacobian `J = I + diag(p'(δ)) H₀`. For a monotone
 //! penalty law and a positive definite H₀ the system has one solution; semi-smooth Newton
 //! reaches it in a few iterations, and for γ = 1 exactly once the active set settles. For
-//! γ = 1 the factorised Jacobian is reused while the active set does not change.
+//! γ = 1 the factorised Jacobian depends only on the active set, and the last few are kept.
 
 use super::PenaltyLaw;
-use faer::linalg::solvers::{PartialPivLu, Solve};
 use faer::Mat;
+
+/// How many factorised active blocks the γ = 1 solver keeps.
+const CACHED_FACTORISATIONS: usize = 8;
 
 /// Result of one solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,8 +28,12 @@ pub struct Newton {
     resid: Vec<f64>,
     slope: Vec<f64>,
     mask: Vec<bool>,
-    cached: Option<(Vec<bool>, PartialPivLu<f64>)>,
-    rhs: Mat<f64>,
+    /// For γ = 1: the factorised active blocks `J_AA` of the last few active sets (indices and
+    /// LU), most recent first. Points at the edges of the patch come and go, so the active set
+    /// flips between a handful of states.
+    cached: Vec<(Vec<bool>, Vec<usize>, SmallLu)>,
+    rhs: Vec<f64>,
+    step: Vec<f64>,
 }
 
 impl Newton {
@@ -39,26 +45,33 @@ impl Newton {
             resid: vec![0.0; n],
             slope: vec![0.0; n],
             mask: vec![false; n],
-            cached: None,
-            rhs: Mat::zeros(n, 1),
+            cached: Vec::new(),
+            rhs: vec![0.0; n],
+            step: vec![0.0; n],
         }
     }
 
     /// Solve in place: `f` holds the start guess and returns the solution.
+    ///
+    /// The Jacobian's rows of the points out of contact (δ ≤ 0, slope 0) are rows of the
+    /// identity, so the Newton step there is `ΔF_I = −R_I` and only the active block is
+    /// factorised: `J_AA ΔF_A = −R_A − J_AI ΔF_I` (the same step as the full system's).
     pub fn solve(&mut self, law: &PenaltyLaw, g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
         let n = g.len();
         let mut it = 0;
         loop {
-            // δ = g − H₀F, R = F − p(δ).
-            let mut worst = 0.0f64;
-            for i in 0..n {
-                let mut s = g[i];
-                for j in 0..n {
-                    if f[j] != 0.0 {
-                        s -= h0[(i, j)] * f[j];
+            // δ = g − H₀F (over the columns of the loaded points), R = F − p(δ).
+            self.delta.copy_from_slice(&g[..n]);
+            for (j, &fj) in f.iter().enumerate().take(n) {
+                if fj != 0.0 {
+                    for (d, h) in self.delta.iter_mut().zip(h0.col_as_slice(j)) {
+                        *d -= h * fj;
                     }
                 }
-                self.delta[i] = s;
+            }
+            let mut worst = 0.0f64;
+            for i in 0..n {
+                let s = self.delta[i];
                 self.resid[i] = f[i] - law.force(s);
                 self.slope[i] = law.slope(s);
                 self.mask[i] = s > 0.0;
@@ -74,19 +87,111 @@ impl Newton {
                 return NewtonStats { iterations: it, residual_n: worst, converged: false };
             }
             it += 1;
-            let reuse = law.is_linear() && self.cached.as_ref().is_some_and(|(m, _)| *m == self.mask);
-            if !reuse {
-                let j = Mat::from_fn(n, n, |i, k| (if i == k { 1.0 } else { 0.0 }) + self.slope[i] * h0[(i, k)]);
-                self.cached = Some((self.mask.clone(), j.partial_piv_lu()));
+            // Inactive points: ΔF_i = −R_i.
+            for i in 0..n {
+                self.step[i] = if self.mask[i] { 0.0 } else { -self.resid[i] };
+            }
+            let hit = if law.is_linear() { self.cached.iter().position(|(m, _, _)| *m == self.mask) } else { None };
+            if let Some(k) = hit {
+                self.cached[..=k].rotate_right(1);
+            } else {
+                let act: Vec<usize> = (0..n).filter(|&i| self.mask[i]).collect();
+                let na = act.len();
+                let mut j = vec![0.0; na * na];
+                for (b, &cb) in act.iter().enumerate() {
+                    let col = h0.col_as_slice(cb);
+                    for (a, &ra) in act.iter().enumerate() {
+                        j[a * na + b] = self.slope[ra] * col[ra];
+                    }
+                    j[b * na + b] += 1.0;
+                }
+                if self.cached.len() == CACHED_FACTORISATIONS || !law.is_linear() {
+                    self.cached.pop();
+                }
+                self.cached.insert(0, (self.mask.clone(), act, SmallLu::new(na, j)));
+            }
+            let (_, act, lu) = &self.cached[0];
+            if !act.is_empty() {
+                // rhs_A = −R_A − s_A H₀[A, I] ΔF_I.
+                // Usually no inactive force moves (they are 0 and stay 0).
+                let moved = self.step.iter().any(|d| *d != 0.0);
+                for (a, &i) in act.iter().enumerate() {
+                    let mut c = 0.0;
+                    if moved {
+                        for (k, &dk) in self.step.iter().enumerate() {
+                            if dk != 0.0 {
+                                c += h0[(i, k)] * dk;
+                            }
+                        }
+                    }
+                    self.rhs[a] = -self.resid[i] - self.slope[i] * c;
+                }
+                lu.solve_in_place(&mut self.rhs[..act.len()]);
+                for (a, &i) in act.iter().enumerate() {
+                    self.step[i] = self.rhs[a];
+                }
             }
             for i in 0..n {
-                self.rhs[(i, 0)] = -self.resid[i];
-            }
-            let lu = &self.cached.as_ref().unwrap().1;
-            lu.solve_in_place(self.rhs.as_mut());
-            for i in 0..n {
-                f[i] += self.rhs[(i, 0)];
+                f[i] += self.step[i];
             }
         }
+    }
+}
+
+/// Dense LU with partial pivoting for the small active blocks of one contact step (tens of
+/// unknowns), row-major, without the dispatch overhead a general library pays per call.
+/// [`SmallLu::solve_in_place`] is checked against faer's solver in the tests.
+#[derive(Debug, Clone)]
+pub struct SmallLu {
+    n: usize,
+    lu: Vec<f64>,
+    perm: Vec<usize>,
+}
+
+impl SmallLu {
+    /// Factorise the row-major n × n matrix `a`. A zero pivot leaves a zero there and the
+    /// solve then returns non-finite values, which the Newton loop reports.
+    pub fn new(n: usize, mut a: Vec<f64>) -> SmallLu {
+        assert_eq!(a.len(), n * n, "SmallLu: matrix is not n × n");
+        let mut perm: Vec<usize> = (0..n).collect();
+        for k in 0..n {
+            let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs())).unwrap_or(k);
+            if p != k {
+                for c in 0..n {
+                    a.swap(k * n + c, p * n + c);
+                }
+                perm.swap(k, p);
+            }
+            let piv = a[k * n + k];
+            for i in k + 1..n {
+                let l = a[i * n + k] / piv;
+                a[i * n + k] = l;
+                if l != 0.0 {
+                    let (top, bottom) = a.split_at_mut(i * n);
+                    let rk = &top[k * n + k + 1..k * n + n];
+                    for (x, y) in bottom[k + 1..n].iter_mut().zip(rk) {
+                        *x -= l * y;
+                    }
+                }
+            }
+        }
+        SmallLu { n, lu: a, perm }
+    }
+
+    /// Solve `A x = b` in place (`b` becomes `x`).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.n;
+        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        for i in 0..n {
+            let row = &self.lu[i * n..i * n + i];
+            let s: f64 = row.iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
+            x[i] -= s;
+        }
+        for i in (0..n).rev() {
+            let row = &self.lu[i * n + i + 1..(i + 1) * n];
+            let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
+            x[i] = (x[i] - s) / self.lu[i * n + i];
+        }
+        b[..n].copy_from_slice(&x);
     }
 }

@@ -2,7 +2,7 @@
 //! the model and the road and builds everything (contact points, static preload, the
 //! discretised modal model) before any time step; [`Simulation::run`] steps it.
 
-use super::foh::{re_dot, FohModal};
+use super::foh::{FohModal, OutputRows};
 use super::newton::Newton;
 use super::preload::{solve_static, StaticState, Target};
 use super::scenario::{Footprint, RoadRef, Scenario, SolverPath};
@@ -84,10 +84,13 @@ pub struct Simulation {
     pub probe_labels: Vec<String>,
     footprint: FootprintMode,
     half_length_m: f64,
-    rim_rows: Vec<Vec<c64>>,
-    mom_rows: [Vec<c64>; 2],
+    /// Rim reactions (6 rows, empty when the base has none), momentum balance (x, y) and
+    /// probes, each `Re(a · z)` on the modal state.
+    rim_rows: OutputRows,
+    mom_rows: OutputRows,
+    /// The contact forces' direct part of the momentum balance, per axis and point.
     mom_force: [Vec<f64>; 2],
-    probe_rows: Vec<Vec<c64>>,
+    probe_rows: OutputRows,
 }
 
 fn field(sc: &Scenario, name: &str, message: String) -> Error {
@@ -341,17 +344,17 @@ impl Simulation {
             road,
             s0_m: s0,
             statics,
-            foh,
             green,
             critical_speed_kmh: critical,
             highest_frequency_hz: fmax,
             warnings,
             footprint,
             half_length_m: half_length,
-            rim_rows,
-            mom_rows,
+            rim_rows: foh.output_rows(&rim_rows),
+            mom_rows: foh.output_rows(&mom_rows),
             mom_force,
-            probe_rows,
+            probe_rows: foh.output_rows(&probe_rows),
+            foh,
         })
     }
 
@@ -367,10 +370,9 @@ impl Simulation {
         let start = std::time::Instant::now();
         let sc = &self.scenario;
         let nc = self.points.len();
-        let n2 = self.foh.n_states();
         let m = self.base.n_modes();
-        let mut z = self.initial_state();
-        let mut zp = vec![c64::new(0.0, 0.0); n2];
+        // The fused step carries the predicted state y_n (see `foh`).
+        let mut y = self.foh.start(&self.initial_state(), &self.statics.forces_n);
         let mut r = vec![0.0; nc];
         let mut g = vec![0.0; nc];
         let mut f_prev = self.statics.forces_n.clone();
@@ -379,6 +381,8 @@ impl Simulation {
         let mut records = Vec::with_capacity(self.n_steps);
         let mut forces = Vec::with_capacity(self.n_steps * nc);
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
+        let mut probe_buf = vec![0.0; self.probe_rows.len()];
+        let (mut rim, mut mom) = ([0.0; 6], [0.0; 2]);
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
         let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
         let (mut ntot, mut nmax, mut worst) = (0usize, 0usize, 0.0f64);
@@ -389,7 +393,6 @@ impl Simulation {
         let glen = self.green.as_ref().map(|g| g.0.len).unwrap_or(0);
         let mut hist = vec![0.0; glen.max(1) * nc];
         let mut head = 0usize; // slot of F_{n−1} − F_s
-        let mut r_green = vec![0.0; nc];
         let h0 = match &self.green {
             Some((g, _)) => g.h0(),
             None => self.foh.h0.clone(),
@@ -400,10 +403,9 @@ impl Simulation {
                 cut = Some(t - self.dt_s);
                 break;
             }
-            self.foh.predict(&z, &f_prev, &mut zp, &mut r);
             if let Some((g, rest)) = &self.green {
                 // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
-                r_green.copy_from_slice(rest);
+                r.copy_from_slice(rest);
                 for j in 1..glen {
                     let slot = (head + glen - (j - 1)) % glen;
                     let df = &hist[slot * nc..(slot + 1) * nc];
@@ -413,21 +415,22 @@ impl Simulation {
                     let blk = &g.data[j * nc * nc..(j + 1) * nc * nc];
                     for a in 0..nc {
                         let row = &blk[a * nc..(a + 1) * nc];
-                        r_green[a] += row.iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
+                        r[a] += row.iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
                     }
                 }
-                r.copy_from_slice(&r_green);
+            } else {
+                self.foh.response(&y, &mut r);
             }
             let s_hub = self.s0_m + self.speed_m_per_s * t;
             for i in 0..nc {
-                let y = self.road.footprint_height_m(
+                let yr = self.road.footprint_height_m(
                     s_hub + self.points.x_m[i],
                     sc.road_offset_m + self.points.z_m[i],
                     self.half_length_m,
                     sc.contact.footprint_half_width_m,
                     self.footprint,
                 );
-                g[i] = y - hub - self.points.y_m[i] - r[i];
+                g[i] = yr - hub - self.points.y_m[i] - r[i];
             }
             f.copy_from_slice(&f_prev);
             let st = newton.solve(&self.law, &g, &h0, &mut f);
@@ -440,27 +443,25 @@ impl Simulation {
             ntot += st.iterations;
             nmax = nmax.max(st.iterations);
             worst = worst.max(st.residual_n);
-            self.foh.complete(&zp, &f, &mut z);
             if glen > 0 {
                 head = (head + 1) % glen;
                 for i in 0..nc {
                     hist[head * nc + i] = f[i] - self.statics.forces_n[i];
                 }
             }
-            // Outputs.
+            // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
             let mut w = [0.0; 6];
             let total: f64 = f.iter().sum();
-            let mom = [
-                re_dot(&self.mom_rows[0], &z) + f.iter().zip(&self.mom_force[0]).map(|(a, b)| a * b).sum::<f64>(),
-                re_dot(&self.mom_rows[1], &z) + f.iter().zip(&self.mom_force[1]).map(|(a, b)| a * b).sum::<f64>(),
-            ];
+            self.mom_rows.eval(&y, &f, &mut mom);
+            for ax in 0..2 {
+                mom[ax] += f.iter().zip(&self.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
+            }
             if self.rim_rows.is_empty() {
                 w[0] = mom[0];
                 w[1] = mom[1];
             } else {
-                for (k, row) in self.rim_rows.iter().enumerate() {
-                    w[k] = re_dot(row, &z);
-                }
+                self.rim_rows.eval(&y, &f, &mut rim);
+                w = rim;
             }
             let fi = e1_to_iso8855([w[0], w[1], w[2]]);
             let mi = e1_to_iso8855([w[3], w[4], w[5]]);
@@ -468,33 +469,39 @@ impl Simulation {
             if wrench.iter().any(|x| !x.is_finite()) {
                 return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "hub wrench (modal state)" }.into());
             }
-            let active: Vec<usize> = (0..nc).filter(|&i| f[i] > 0.0).collect();
-            let length = match (active.first(), active.last()) {
-                (Some(&a), Some(&b)) => self.points.x_m[b] - self.points.x_m[a] + self.points.spacing_m,
-                _ => 0.0,
-            };
+            let (mut first, mut last, mut active) = (usize::MAX, 0, 0);
+            for (i, fi) in f.iter().enumerate() {
+                if *fi > 0.0 {
+                    first = first.min(i);
+                    last = i;
+                    active += 1;
+                }
+            }
+            let length = if active > 0 { self.points.x_m[last] - self.points.x_m[first] + self.points.spacing_m } else { 0.0 };
             let mom_iso = e1_to_iso8855([mom[0], mom[1], 0.0]);
             records.push(HubRecord {
                 t_s: t,
                 wrench,
                 contact_force_n: total,
                 contact_length_m: length,
-                points_in_contact: active.len(),
+                points_in_contact: active,
                 newton_iterations: st.iterations,
                 fz_momentum_n: mom_iso[2],
                 fx_momentum_n: mom_iso[0],
             });
             forces.extend_from_slice(&f);
-            for row in &self.probe_rows {
-                probes.push(re_dot(row, &z));
+            if !self.probe_rows.is_empty() {
+                self.probe_rows.eval(&y, &f, &mut probe_buf);
+                probes.extend_from_slice(&probe_buf);
             }
             if let Some(fr) = frames.as_mut() {
                 if n % stride == 0 {
-                    let x = self.foh.to_state(&z);
+                    let x = self.foh.to_state(&self.foh.state_of(&y, &f));
                     fr.t_s.push(t);
                     fr.eta.extend_from_slice(&x[..m]);
                 }
             }
+            self.foh.advance(&mut y, &f);
             std::mem::swap(&mut f_prev, &mut f);
             if n % report_every == 0 {
                 progress(t);

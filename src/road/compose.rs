@@ -179,7 +179,7 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
         (None, None) => {
             let mut h = base;
             apply(&mut h, 1, 0);
-            Ok(Road::new(Geometry::Profile(Profile { s, height_m: h })))
+            Ok(Road::new(Geometry::Profile(Profile::new(s, h))))
         }
         (Some(w), Some(dz)) => {
             if !(w > 0.0 && dz > 0.0 && dz <= w) {

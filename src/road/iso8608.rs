@@ -165,7 +165,7 @@ pub fn generate_heights(spec: &Iso8608Spec) -> Result<Vec<f64>, RoadError> {
 pub fn generate(spec: &Iso8608Spec) -> Result<Road, RoadError> {
     let h = generate_heights(spec)?;
     let n = h.len();
-    Ok(Road::new(Geometry::Profile(Profile { s: Axis::Uniform { first: 0.0, step: spec.spacing_m, n }, height_m: h })))
+    Ok(Road::new(Geometry::Profile(Profile::new(Axis::Uniform { first: 0.0, step: spec.spacing_m, n }, h))))
 }
 
 /// The slow oracle of the generator: the cosine sum evaluated directly at one `x` (m).

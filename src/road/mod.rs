@@ -155,7 +155,7 @@ pub(crate) fn surface_from_rows(
     let s0 = s[0];
     let s_axis = Axis::from_positions(s.iter().map(|v| v - s0).collect());
     let mut road = match z {
-        None => Road::new(Geometry::Profile(Profile { s: s_axis, height_m: cols.into_iter().next().unwrap() })),
+        None => Road::new(Geometry::Profile(Profile::new(s_axis, cols.into_iter().next().unwrap()))),
         Some(z) => {
             let mut order: Vec<usize> = (0..z.len()).collect();
             order.sort_by(|&a, &b| z[a].partial_cmp(&z[b]).unwrap());

@@ -44,6 +44,9 @@ pub enum FootprintMode {
 pub struct Profile {
     pub s: Axis,
     pub height_m: Vec<f64>,
+    /// `∫ h ds` of the piecewise-linear profile from the first node to each node, m²: makes
+    /// the footprint average an O(1) query (see [`Profile::mean_m`]).
+    cumulative_m2: Vec<f64>,
 }
 
 /// A 3D surface on a regular or rectilinear (s, z) grid; `height_m[i * nz + j]` is the height at
@@ -97,6 +100,39 @@ fn place(axis: &Axis, border: Border, x: f64) -> (Loc, f64) {
 }
 
 impl Profile {
+    /// A profile from its axis and heights (same length, at least two nodes).
+    pub fn new(s: Axis, height_m: Vec<f64>) -> Profile {
+        let mut cumulative_m2 = Vec::with_capacity(height_m.len());
+        let mut acc = 0.0;
+        cumulative_m2.push(0.0);
+        for i in 1..height_m.len() {
+            acc += 0.5 * (height_m[i - 1] + height_m[i]) * s.cell_width(i - 1);
+            cumulative_m2.push(acc);
+        }
+        Profile { s, height_m, cumulative_m2 }
+    }
+
+    /// `∫ h ds` from the first node to `x` (clamped to the axis), m².
+    #[inline]
+    fn integral_m2(&self, x: f64) -> f64 {
+        let (i, f) = self.s.locate(x);
+        let h = &self.height_m;
+        self.cumulative_m2[i] + self.s.cell_width(i) * f * (h[i] + 0.5 * f * (h[i + 1] - h[i]))
+    }
+
+    /// Mean height over `[a, b]` clamped to the axis (the height at `a` when that is empty):
+    /// exact for the piecewise-linear profile, from the cumulative integral. The trapezoid rule
+    /// over the breakpoints ([`Axis::for_each_break`]) is the oracle it is tested against.
+    #[inline]
+    pub fn mean_m(&self, a: f64, b: f64) -> f64 {
+        let (lo, hi) = (self.s.first(), self.s.last());
+        let (a, b) = (a.clamp(lo, hi), b.clamp(lo, hi));
+        if !(b > a) {
+            return self.height_m(a);
+        }
+        (self.integral_m2(b) - self.integral_m2(a)) / (b - a)
+    }
+
     #[inline]
     pub fn height_m(&self, s_m: f64) -> f64 {
         let (i, f) = self.s.locate(s_m);
@@ -280,10 +316,7 @@ impl Geometry {
                 let mut sum = 0.0;
                 let mut wsum = 0.0;
                 match self {
-                    Geometry::Profile(p) => p.s.for_each_break(s_m - hl, s_m + hl, |s, w| {
-                        sum += w * p.height_m(s);
-                        wsum += w;
-                    }),
+                    Geometry::Profile(p) => return p.mean_m(s_m - hl, s_m + hl),
                     Geometry::Surface(g) => g.s.for_each_break(s_m - hl, s_m + hl, |s, ws| {
                         g.z.for_each_break(z_m - hw, z_m + hw, |z, wz| {
                             sum += ws * wz * g.height_m(s, z);
