@@ -259,7 +259,7 @@ fn footprint_average_and_envelope_are_exact_on_a_cleat() {
 }
 
 #[test]
-fn footprint_mean_from_the_cumulative_integral_equals_the_trapezoid_over_breakpoints() {
+fn footprint_mean_by_cells_and_by_cumulative_integral_equals_the_trapezoid_over_breakpoints() {
     // A rough profile on an irregular axis; windows of all sizes, some past either end.
     let mut seed = 0x2545f4914f6cdd1du64;
     let mut rnd = || {
@@ -291,7 +291,7 @@ fn footprint_mean_from_the_cumulative_integral_equals_the_trapezoid_over_breakpo
         assert!((got - want).abs() < 1e-12, "window {c} ± {hl}: got {got}, expected {want}");
         worst = worst.max((got - want).abs());
     }
-    eprintln!("cumulative-integral mean vs trapezoid: worst difference {worst:.1e} m");
+    eprintln!("footprint mean vs trapezoid: worst difference {worst:.1e} m");
 }
 
 // ---------- .road.toml ----------

@@ -112,17 +112,11 @@ impl Profile {
         Profile { s, height_m, cumulative_m2 }
     }
 
-    /// `∫ h ds` from the first node to `x` (clamped to the axis), m².
-    #[inline]
-    fn integral_m2(&self, x: f64) -> f64 {
-        let (i, f) = self.s.locate(x);
-        let h = &self.height_m;
-        self.cumulative_m2[i] + self.s.cell_width(i) * f * (h[i] + 0.5 * f * (h[i + 1] - h[i]))
-    }
-
-    /// Mean height over `[a, b]` clamped to the axis (the height at `a` when that is empty):
-    /// exact for the piecewise-linear profile, from the cumulative integral. The trapezoid rule
-    /// over the breakpoints ([`Axis::for_each_break`]) is the oracle it is tested against.
+    /// Mean height over `[a, b]` clamped to the axis (the height at `a` when that is empty),
+    /// exact for the piecewise-linear profile: the two partial cells at the ends plus the whole
+    /// cells between, summed directly when there are few (the footprint of a contact point
+    /// spans a handful) and from the cumulative integral when there are many. The trapezoid
+    /// rule over the breakpoints ([`Axis::for_each_break`]) is the oracle it is tested against.
     #[inline]
     pub fn mean_m(&self, a: f64, b: f64) -> f64 {
         let (lo, hi) = (self.s.first(), self.s.last());
@@ -130,7 +124,23 @@ impl Profile {
         if !(b > a) {
             return self.height_m(a);
         }
-        (self.integral_m2(b) - self.integral_m2(a)) / (b - a)
+        let h = &self.height_m;
+        let (ia, fa) = self.s.locate(a);
+        let (ib, fb) = self.s.locate(b);
+        let at = |i: usize, f: f64| h[i] + f * (h[i + 1] - h[i]);
+        if ia == ib {
+            return 0.5 * (at(ia, fa) + at(ib, fb));
+        }
+        // [a, node ia+1] and [node ib, b].
+        let mut sum = 0.5 * (at(ia, fa) + h[ia + 1]) * (1.0 - fa) * self.s.cell_width(ia) + 0.5 * (h[ib] + at(ib, fb)) * fb * self.s.cell_width(ib);
+        if ib - ia > 64 {
+            sum += self.cumulative_m2[ib] - self.cumulative_m2[ia + 1];
+        } else {
+            for i in ia + 1..ib {
+                sum += 0.5 * (h[i] + h[i + 1]) * self.s.cell_width(i);
+            }
+        }
+        sum / (b - a)
     }
 
     #[inline]
