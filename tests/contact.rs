@@ -380,3 +380,53 @@ fn green_and_modal_paths_agree_over_a_cosine_bump() {
     assert!(diff < 0.01 * fluct, "RMS(Fz modal − Fz green) = {diff:.4} N vs RMS fluctuation {fluct:.3} N");
     eprintln!("green vs modal: RMS difference {diff:.3e} N of {fluct:.3} N fluctuation");
 }
+
+#[test]
+fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_simulation() {
+    let dir = TempDir::new("sweep");
+    let roads = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("roads");
+    let (bump, iso) = (roads.join("cosine-bump-1mm-x-50mm.road.toml"), roads.join("iso8608-c.road.toml"));
+    let road_arg = format!("{},{}", bump.display(), iso.display());
+    let common = ["--set", "duration_s=0.03", "--set", "output.plots=false"];
+    let mut args = vec!["sweep", "--speed-kmh", "30:90:3", "--road", &road_arg, "--jobs", "2", "-o", "sw"];
+    args.extend_from_slice(&common);
+    let (code, out, err) = util::run(&args, dir.path());
+    assert_eq!(code, 0, "sweep failed: {err}\n{out}");
+    let table = std::fs::read_to_string(dir.join("sw/sweep.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6, "expected 3 speeds × 2 roads:\n{table}");
+    for r in &rows {
+        assert!(r.split(',').nth(3) == Some("ok"), "row not ok: {r}");
+    }
+    // One run again on its own, on one thread: the same bytes.
+    let bump_s = bump.to_string_lossy().into_owned();
+    let road_set = format!("road={}", toml::Value::String(bump_s));
+    let mut single = vec!["simulate", "--set", "speed_kmh=60", "--set", &road_set, "-o", "one"];
+    single.extend_from_slice(&common);
+    let out = util::rolltyre().args(&single).current_dir(dir.path()).env("RAYON_NUM_THREADS", "1").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let a = std::fs::read(dir.join("sw/060.00kmh_cosine-bump-1mm-x-50mm/hub.csv")).unwrap();
+    let b = std::fs::read(dir.join("one/hub.csv")).unwrap();
+    assert!(a == b, "the sweep's 60 km/h run differs from the single run ({} vs {} bytes)", a.len(), b.len());
+    // Every row is its folder's run: same speed and road in the folder's summary.
+    for r in &rows {
+        let f: Vec<&str> = r.split(',').collect();
+        let summary: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join("sw").join(f[0]).join("summary.json")).unwrap()).unwrap();
+        let v: f64 = f[1].parse().unwrap();
+        assert_eq!(summary["speed_kmh"].as_f64(), Some(v), "{r}");
+        assert!(f[0].ends_with(f[2]), "{r}");
+    }
+}
+
+#[test]
+fn a_sweep_with_a_bad_road_is_refused_before_any_run_and_names_the_run() {
+    let dir = TempDir::new("sweep-bad");
+    let (code, _out, err) = util::run(&["sweep", "--speed-kmh", "30:60:2", "--road", "no-such-road.csv", "-o", "sw"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("no-such-road.csv") && err.contains("030.00kmh"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!dir.join("sw/sweep.csv").exists());
+    let (code, _out, err) = util::run(&["sweep", "--speed-kmh", "30:abc:2"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--speed-kmh"), "{err}");
+}

@@ -9,8 +9,10 @@ mod dispersion;
 mod frf;
 mod green;
 mod modes;
+mod progress;
 mod road;
 mod simulate;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -42,6 +44,9 @@ pub enum Command {
     Campbell(campbell::CampbellArgs),
     /// Roll a tyre over a road in the time domain: hub forces and moments, contact, response.
     Simulate(simulate::SimulateArgs),
+    /// Run one scenario over speeds × roads in parallel: a folder per run and one summary
+    /// table (`sweep.csv`) and plot.
+    Sweep(sweep::SweepArgs),
     /// Scenario files: print the documented default.
     Scenario(simulate::ScenarioArgs),
     /// Receptance H(ω, Ω) of the rolling tyre: sweeps, or level against circumferential
@@ -91,6 +96,7 @@ pub fn run(cli: Cli) -> Result<(), crate::Error> {
         Command::Green(a) => green::run(a),
         Command::Road(c) => road::run(c),
         Command::Simulate(a) => simulate::run(a),
+        Command::Sweep(a) => sweep::run(a),
         Command::Scenario(a) => simulate::run_scenario(a),
     }
 }

@@ -6,7 +6,7 @@ use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
 use crate::output::hub::{plot_hub, summarise, write_hub_csv, Summary};
 use crate::Error;
 use clap::Args;
-use std::io::IsTerminal;
+use super::progress::SimProgress;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -18,7 +18,7 @@ extern "C" fn on_sigint(_: libc::c_int) {
     INTERRUPTED.store(true, Ordering::SeqCst);
 }
 
-fn install_sigint() {
+pub(super) fn install_sigint() {
     #[cfg(unix)]
     // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
     unsafe {
@@ -60,7 +60,7 @@ pub fn run_scenario(a: ScenarioArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |source| Error::Output(crate::output::OutputError::Io { path: path.to_path_buf(), source })
 }
 
@@ -80,18 +80,10 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     }
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
-    let tty = std::io::stderr().is_terminal();
-    let t_end = sim.scenario.duration_s;
-    let wall = std::time::Instant::now();
-    let out = sim.run(Some(&INTERRUPTED), |t| {
-        if tty {
-            let rtf = t / wall.elapsed().as_secs_f64().max(1e-9);
-            eprint!("\r  t = {t:.4} / {t_end} s   real-time factor {rtf:.2}   ");
-        }
-    })?;
-    if tty {
-        eprintln!();
-    }
+    let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
+    let out = sim.run(Some(&INTERRUPTED), |t| bar.set(t));
+    bar.finish();
+    let out = out?;
     let summary = summarise(&sim, &out);
     write_outputs(&sim, &out, &summary, &a.output)?;
     if a.json {
@@ -106,7 +98,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path) -> Result<(), Error> {
+pub(super) fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path) -> Result<(), Error> {
     let sc = &sim.scenario;
     crate::fsutil::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
     if sc.output.csv {
