@@ -4,6 +4,7 @@ use crate::contact::scenario::{Scenario, DEFAULT_SCENARIO};
 use crate::contact::simulate::Simulation;
 use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
 use crate::output::hub::{plot_hub, summarise, write_hub_csv, Summary};
+use crate::output::mcap::{write_mcap, McapOptions};
 use crate::Error;
 use clap::Args;
 use std::io::IsTerminal;
@@ -43,6 +44,10 @@ pub struct SimulateArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write an MCAP log (Foxglove, Rerun) to PATH (relative to the current directory); the
+    /// scenario's `output.mcap` names one in the output directory instead.
+    #[arg(long, value_name = "PATH")]
+    pub mcap: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -70,10 +75,16 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         let list = a.probe.iter().map(|p| format!("\"{p}\"")).collect::<Vec<_>>().join(", ");
         sets.push(format!("output.probes=[{list}]"));
     }
-    let scenario = match &a.scenario {
+    let mut scenario = match &a.scenario {
         Some(p) => Scenario::load(p, &sets)?,
         None => Scenario::default_with(&sets)?,
     };
+    let mcap_path = a.mcap.clone().or_else(|| scenario.output.mcap.path_in(&a.output));
+    // response.npz only when the scenario asks for frames; the MCAP log needs them anyway.
+    let npz = scenario.output.frame_rate_hz > 0.0;
+    if mcap_path.is_some() && !npz {
+        scenario.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(scenario.sample_rate_hz);
+    }
     let sim = Simulation::prepare(scenario)?;
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
@@ -93,7 +104,21 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         eprintln!();
     }
     let summary = summarise(&sim, &out);
-    write_outputs(&sim, &out, &summary, &a.output)?;
+    write_outputs(&sim, &out, &summary, &a.output, npz)?;
+    if let Some(path) = &mcap_path {
+        let scenario_file = match &a.scenario {
+            Some(p) => {
+                let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario.toml".into());
+                Some((name, std::fs::read(p).map_err(io(p))?))
+            }
+            None => None,
+        };
+        let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file };
+        let st = write_mcap(path, &sim, &out, &opts)?;
+        if !a.json {
+            println!("MCAP log {} ({} messages, {:.2} MB)", path.display(), st.messages, st.bytes as f64 / 1e6);
+        }
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary).unwrap());
     } else {
@@ -106,7 +131,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path) -> Result<(), Error> {
+fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {
     let sc = &sim.scenario;
     crate::fsutil::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
     if sc.output.csv {
@@ -131,7 +156,7 @@ fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s:
         }
         crate::fsutil::atomic_write(&path, text.as_bytes()).map_err(io(&path))?;
     }
-    if let Some(fr) = &out.frames {
+    if let Some(fr) = out.frames.as_ref().filter(|_| npz) {
         let base = &sim.base;
         let (nf, m, nd) = (fr.t_s.len(), base.n_modes(), base.n_dofs());
         let mut u = vec![0.0; nf * nd];

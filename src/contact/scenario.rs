@@ -74,6 +74,12 @@ plots = true
 frame_rate_hz = 0.0
 # Points recorded at the full sample rate, as NODE:DIR (DIR: x, y, z, radial, tangential).
 probes = []
+# MCAP log for Foxglove and Rerun: false, true (run.mcap in the output directory) or a file
+# name (relative to the output directory). The tyre surface in it is logged at frame_rate_hz
+# (250 frames/s when that is 0). `rolltyre simulate --mcap PATH` does the same.
+mcap = false
+# Scale on the displacement u = Φη when the surface is drawn in the MCAP (1 = true size).
+mcap_displacement_scale = 1.0
 "#;
 
 /// Which implicit contact path to run.
@@ -129,6 +135,41 @@ pub struct OutputParams {
     pub plots: bool,
     pub frame_rate_hz: f64,
     pub probes: Vec<String>,
+    /// MCAP log: `false`, `true` (`run.mcap`) or a file name, relative to the output directory.
+    #[serde(default)]
+    pub mcap: McapOutput,
+    /// Scale on u = Φη for the surface drawn in the MCAP (1 = true size).
+    #[serde(default = "one")]
+    pub mcap_displacement_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `output.mcap`: off, on (`run.mcap`), or a file name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum McapOutput {
+    Enabled(bool),
+    Path(String),
+}
+
+impl Default for McapOutput {
+    fn default() -> McapOutput {
+        McapOutput::Enabled(false)
+    }
+}
+
+impl McapOutput {
+    /// The log's path for output directory `dir`, if one is wanted.
+    pub fn path_in(&self, dir: &Path) -> Option<PathBuf> {
+        match self {
+            McapOutput::Enabled(false) => None,
+            McapOutput::Enabled(true) => Some(dir.join("run.mcap")),
+            McapOutput::Path(p) => Some(dir.join(p)),
+        }
+    }
 }
 
 /// A scenario. Every field is documented in [`DEFAULT_SCENARIO`].
@@ -314,6 +355,12 @@ impl Scenario {
         finite("output.frame_rate_hz", self.output.frame_rate_hz)?;
         if self.output.frame_rate_hz < 0.0 || self.output.frame_rate_hz > self.sample_rate_hz {
             return Err(self.field("output.frame_rate_hz", format!("must lie in [0, sample_rate_hz], got {}", self.output.frame_rate_hz)));
+        }
+        finite("output.mcap_displacement_scale", self.output.mcap_displacement_scale)?;
+        if let McapOutput::Path(p) = &self.output.mcap {
+            if p.trim().is_empty() {
+                return Err(self.field("output.mcap", "empty file name (use false to write no MCAP log)".into()));
+            }
         }
         if let Some(Damping::Modal { ratio }) = &self.damping {
             finite("damping.ratio", *ratio)?;

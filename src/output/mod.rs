@@ -1,8 +1,9 @@
-//! Outputs: CSV tables and plots. Every file is written atomically (temporary file, then
+//! Outputs: CSV tables, plots and MCAP logs. Every file is written atomically (temporary file, then
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
 pub mod hub;
 pub mod frequency_plots;
+pub mod mcap;
 pub mod plot;
 mod table;
 
