@@ -2,7 +2,9 @@
 # The one test command (README): installs what the tests need when it is missing, then runs
 # every test. Needs only the Rust toolchain; as root it installs Debian packages itself.
 #   fonts-dejavu-core  text in the PNG/SVG plots
-#   python3-venv       a virtual environment (.venv) with numpy, for the independent readers
+#   python3-venv       a virtual environment (.venv) with numpy, for the independent readers,
+#                      and the MCAP readers: mcap, mcap-ros2-support, mcap-protobuf-support,
+#                      rerun-sdk (its `rerun` CLI converts the logs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,10 +20,11 @@ if ((${#need_apt[@]})); then
   fi
 fi
 
-py_pkgs=(numpy)
-if [[ ! -x .venv/bin/python ]] || ! .venv/bin/python -c 'import numpy' >/dev/null 2>&1; then
+py_pkgs=(numpy mcap mcap-ros2-support mcap-protobuf-support rerun-sdk)
+py_mods='import numpy, mcap, mcap_ros2, mcap_protobuf, rerun'
+if [[ ! -x .venv/bin/python ]] || ! .venv/bin/python -c "$py_mods" >/dev/null 2>&1; then
   echo "tests/run.sh: creating .venv with ${py_pkgs[*]}"
-  python3 -m venv .venv
+  [[ -x .venv/bin/python ]] || python3 -m venv .venv
   .venv/bin/pip install -q --disable-pip-version-check "${py_pkgs[@]}"
 fi
 

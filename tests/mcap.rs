@@ -1,0 +1,161 @@
+//! MCAP logs, checked by their users' own readers: the official `mcap` Python reader (with the
+//! ROS 2 and protobuf decoders, which decode with the schemas stored in the file) and Rerun's
+//! MCAP importer.
+
+use crate::util::{self, TempDir};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// Default sample rate over the MCAP surface rate (20 kHz / 250 frames/s).
+const FRAME_STRIDE: usize = 80;
+const PY_MODULES: &str = "mcap.reader, mcap_ros2.decoder, mcap_protobuf.decoder, numpy";
+
+fn python() -> Option<PathBuf> {
+    let py = util::python_with(PY_MODULES);
+    if py.is_none() {
+        assert!(!util::under_ci(), "CI: no Python with {PY_MODULES} (tests/run.sh creates .venv)");
+        eprintln!("skipping: no Python with {PY_MODULES} (run tests/run.sh)");
+    }
+    py
+}
+
+/// The `rerun` CLI of the same environment as the Python that has `rerun` (rerun-sdk).
+fn rerun() -> Option<PathBuf> {
+    let found = util::python_with("rerun").and_then(|py| {
+        let beside = py.parent().map(|d| d.join("rerun")).filter(|p| p.is_file());
+        beside.or_else(|| Some(PathBuf::from("rerun"))).filter(|r| Command::new(r).arg("--version").output().is_ok_and(|o| o.status.success()))
+    });
+    if found.is_none() {
+        assert!(!util::under_ci(), "CI: no rerun CLI (rerun-sdk in .venv, created by tests/run.sh)");
+        eprintln!("skipping: no rerun CLI (run tests/run.sh)");
+    }
+    found
+}
+
+fn check_script() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("mcap_check.py")
+}
+
+fn csv_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 1
+}
+
+/// Run the Python check on a log; panics with its message.
+fn py_check(py: &Path, mcap: &Path, csv: &Path, steps: usize, frames: usize, cut_short: bool) {
+    let mut cmd = Command::new(py);
+    cmd.arg(check_script()).arg(mcap).arg(csv).args(["--steps", &steps.to_string(), "--frames", &frames.to_string()]);
+    if cut_short {
+        cmd.arg("--cut-short");
+    }
+    let out = cmd.output().unwrap();
+    let (so, se) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "mcap_check.py failed:\n{so}\n{se}");
+    assert!(so.contains("mcap_check: ok"), "{so}");
+}
+
+/// `rerun mcap check`, then `rerun mcap convert` and `rerun rrd print -v`: the entities that
+/// must come out as Rerun archetypes (convert exits 0 even on a broken file, so look for them).
+fn rerun_check(rr: &Path, mcap: &Path, dir: &Path) {
+    let env = |c: &mut Command| {
+        c.env("RERUN_ANALYTICS", "false");
+    };
+    let mut c = Command::new(rr);
+    c.args(["mcap", "check"]).arg(mcap);
+    env(&mut c);
+    let out = c.output().unwrap();
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "rerun mcap check failed:\n{text}");
+    for topic in ["/hub/wrench", "/contact/summary", "/contact/pressure", "/tf", "/tyre/surface", "/tyre/scene"] {
+        let line = text.lines().find(|l| l.trim_end().ends_with("—") && l.contains(topic));
+        assert!(line.is_some_and(|l| l.trim_start().starts_with("ok")), "rerun mcap check: {topic} not ok:\n{text}");
+    }
+    let rrd = dir.join("run.rrd");
+    let mut c = Command::new(rr);
+    c.args(["mcap", "convert"]).arg(mcap).arg("-o").arg(&rrd);
+    env(&mut c);
+    let out = c.output().unwrap();
+    assert!(out.status.success(), "rerun mcap convert failed: {}", String::from_utf8_lossy(&out.stderr));
+    let mut c = Command::new(rr);
+    c.args(["rrd", "print", "-v"]).arg(&rrd);
+    env(&mut c);
+    let out = c.output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "rerun rrd print failed: {}", String::from_utf8_lossy(&out.stderr));
+    for want in [
+        "/hub/wrench@Scalars:scalars",
+        "/contact/summary@Scalars:scalars",
+        "/tyre/surface@Points3D:positions",
+        "/tyre/surface@Points3D:colors",
+        "/tf@Transform3D:translation",
+        "/tf@Transform3D:quaternion",
+    ] {
+        assert!(text.contains(want), "rerun rrd print -v lacks {want}:\n{text}");
+    }
+}
+
+#[test]
+fn mcap_log_is_read_by_the_official_reader_and_matches_the_csv() {
+    let Some(py) = python() else { return };
+    let d = TempDir::new("mcap-reader");
+    let (code, so, se) = util::run(&["simulate", "--set", "duration_s=0.05", "--set", "output.plots=false", "-o", "out", "--mcap", "run.mcap"], d.path());
+    assert_eq!(code, 0, "{so}\n{se}");
+    assert!(so.contains("MCAP log run.mcap"), "{so}");
+    // 0.05 s at 20 kHz: 1000 steps; surface at 250 frames/s: 12 frames; no response.npz asked.
+    assert!(!d.join("out/response.npz").exists(), "response.npz written though frame_rate_hz = 0");
+    py_check(&py, &d.join("run.mcap"), &d.join("out/hub.csv"), 1000, 1000 / FRAME_STRIDE, false);
+}
+
+#[test]
+fn rerun_imports_surface_transform_and_wrench_scalars() {
+    let Some(rr) = rerun() else { return };
+    let d = TempDir::new("mcap-rerun");
+    let (code, so, se) = util::run(&["simulate", "--set", "duration_s=0.02", "--set", "output.plots=false", "--set", "output.mcap=true", "-o", "out"], d.path());
+    assert_eq!(code, 0, "{so}\n{se}");
+    rerun_check(&rr, &d.join("out/run.mcap"), d.path());
+}
+
+#[test]
+fn mcap_output_field_rejects_an_empty_name() {
+    let d = TempDir::new("mcap-field");
+    let (code, _, se) = util::run(&["simulate", "--set", "output.mcap=\"\"", "--set", "duration_s=0.01", "-o", "out"], d.path());
+    assert_eq!(code, 2, "{se}");
+    assert!(se.contains("output.mcap") && se.lines().count() == 1, "{se}");
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
+    let (Some(py), Some(rr)) = (python(), rerun()) else { return };
+    let d = TempDir::new("mcap-sigint");
+    let duration_s = 2.0;
+    let mut child = util::rolltyre()
+        .args(["simulate", "--set", &format!("duration_s={duration_s}"), "--set", "output.plots=false", "-o", "out", "--mcap", "run.mcap"])
+        .current_dir(d.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The output directory is created just before the SIGINT handler is installed and the
+    // time loop starts; wait for it, then a little into the run.
+    let t0 = std::time::Instant::now();
+    while !d.join("out").exists() {
+        assert!(t0.elapsed().as_secs() < 120, "simulate never started");
+        if let Some(s) = child.try_wait().unwrap() {
+            panic!("simulate ended before it started: {s}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    // SAFETY: kill(2) on our own child's pid.
+    let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
+    assert_eq!(rc, 0);
+    let out = child.wait_with_output().unwrap();
+    let se = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
+    assert!(se.contains("interrupted at t ="), "{se}");
+    let csv = d.join("out/hub.csv");
+    let steps = csv_rows(&csv);
+    assert!(steps > 0 && steps < (duration_s * 20000.0) as usize, "{steps} steps: the run was not cut half-way");
+    py_check(&py, &d.join("run.mcap"), &csv, steps, steps / FRAME_STRIDE, true);
+    rerun_check(&rr, &d.join("run.mcap"), d.path());
+}
