@@ -159,3 +159,36 @@ fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
     py_check(&py, &d.join("run.mcap"), &csv, steps, steps / FRAME_STRIDE, true);
     rerun_check(&rr, &d.join("run.mcap"), d.path());
 }
+
+/// The shipped Foxglove layout plots what the log has: every Plot path names a logged array
+/// topic and an element inside its label list, and the 3D panel colours by the surface field.
+#[test]
+fn foxglove_layout_plots_logged_channels() {
+    use rolltyre::output::mcap::{SUMMARY_LABEL, TOPIC_SUMMARY, TOPIC_SURFACE, TOPIC_WRENCH, WRENCH_LABEL};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("foxglove/rolltyre-layout.json");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let panels = v["configById"].as_object().unwrap();
+    let mut plotted = Vec::new();
+    for (id, cfg) in panels {
+        if !id.starts_with("Plot!") {
+            continue;
+        }
+        for p in cfg["paths"].as_array().unwrap() {
+            let s = p["value"].as_str().unwrap();
+            let (topic, rest) = s.split_once(".data[").unwrap_or_else(|| panic!("{id}: path {s} is not TOPIC.data[i]"));
+            let i: usize = rest.trim_end_matches(']').parse().unwrap();
+            let label = match topic {
+                t if t == TOPIC_WRENCH => WRENCH_LABEL,
+                t if t == TOPIC_SUMMARY => SUMMARY_LABEL,
+                t => panic!("{id}: {t} is not a logged array topic"),
+            };
+            let name = label.split(',').nth(i).unwrap_or_else(|| panic!("{id}: {s}: index past {label}"));
+            plotted.push(name.to_string());
+        }
+    }
+    plotted.sort();
+    assert_eq!(plotted, ["contact_force_n", "fx_n", "fz_n", "my_nm"], "plotted elements");
+    let three_d = panels.iter().find(|(id, _)| id.starts_with("3D!")).expect("a 3D panel").1;
+    assert_eq!(three_d["topics"][TOPIC_SURFACE]["colorField"], "u_n");
+    assert_eq!(three_d["followTf"], "hub");
+}
