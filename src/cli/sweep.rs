@@ -13,6 +13,7 @@ use super::simulate::{install_sigint, io, write_outputs, INTERRUPTED};
 use crate::contact::scenario::Scenario;
 use crate::contact::simulate::Simulation;
 use crate::output::hub::{summarise, Summary};
+use crate::output::mcap::{write_mcap, McapOptions};
 use crate::output::plot::{xy_plot, Series};
 use crate::output::{write_csv, CsvTable};
 use crate::Error;
@@ -85,11 +86,15 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                 name.push('_');
                 name.push_str(&road_name);
             }
-            let scenario = match &a.scenario {
+            let mut scenario = match &a.scenario {
                 Some(p) => Scenario::load(p, &sets),
                 None => Scenario::default_with(&sets),
             }
             .map_err(|e| Error::Usage(format!("sweep run {name}: {e}")))?;
+            // An MCAP log per run needs surface frames, as in `simulate`.
+            if scenario.output.mcap.path_in(Path::new(".")).is_some() && scenario.output.frame_rate_hz <= 0.0 {
+                scenario.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(scenario.sample_rate_hz);
+            }
             cases.push(Case { name, speed_kmh: v, road: road_name, scenario });
         }
     }
@@ -138,7 +143,17 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                     Ok(out) => {
                         let summary = summarise(sim, &out);
                         let dir = a.output.join(&c.name);
-                        match std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(sim, &out, &summary, &dir)) {
+                        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+                        let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(sim, &out, &summary, &dir, npz)).and_then(|_| {
+                            match sim.scenario.output.mcap.path_in(&dir) {
+                                Some(path) => {
+                                    let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
+                                    write_mcap(&path, sim, &out, &opts).map(|_| ()).map_err(Error::Output)
+                                }
+                                None => Ok(()),
+                            }
+                        });
+                        match written {
                             Ok(()) => Outcome::Done(Box::new(summary)),
                             Err(e) => Outcome::Failed(e.to_string()),
                         }
