@@ -430,3 +430,42 @@ fn a_sweep_with_a_bad_road_is_refused_before_any_run_and_names_the_run() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--speed-kmh"), "{err}");
 }
+
+#[test]
+fn partitioned_overlap_save_history_equals_the_direct_sum() {
+    use rolltyre::contact::history::{DirectHistory, History, PartitionedHistory};
+    let mut seed = 0x853c49e6748fea9bu64;
+    let mut rnd = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for (nc, len, b) in [(1usize, 5usize, 2usize), (3, 37, 8), (5, 200, 16), (4, 64, 64), (2, 300, 32)] {
+        // Decaying oscillating Green's functions, random per pair.
+        let h: Vec<f64> = (0..len * nc * nc)
+            .map(|k| {
+                let j = k / (nc * nc);
+                rnd() * (-(j as f64) / (len as f64 / 3.0)).exp() * (0.3 * j as f64).cos()
+            })
+            .collect();
+        let mut d = DirectHistory::new(nc, len, &h);
+        let mut p = PartitionedHistory::new(nc, len, &h, b);
+        let (mut rd, mut rp) = (vec![0.0; nc], vec![0.0; nc]);
+        let mut worst = 0.0f64;
+        for n in 0..(3 * len + 17) {
+            d.response(&mut rd);
+            p.response(&mut rp);
+            let scale = rd.iter().fold(1e-3f64, |a, v| a.max(v.abs()));
+            for a in 0..nc {
+                worst = worst.max((rd[a] - rp[a]).abs() / scale);
+                assert!((rd[a] - rp[a]).abs() < 1e-12 * scale, "Nc {nc}, L {len}, B {b}, step {n}, point {a}: partitioned {} vs direct {}", rp[a], rd[a]);
+            }
+            // Forces that switch on and off, like points entering and leaving contact.
+            let df: Vec<f64> = (0..nc).map(|_| if rnd() > -0.2 { 100.0 * rnd() } else { 0.0 }).collect();
+            d.push(&df);
+            p.push(&df);
+        }
+        eprintln!("history Nc {nc}, L {len}, B {b}: worst relative difference {worst:.1e}");
+    }
+}

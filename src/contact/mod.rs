@@ -17,12 +17,14 @@
 //! 4. **Modal path** ([`foh`]): the state space diagonalised once, each complex mode advanced
 //!    exactly for piecewise-linear forces: `z ← e^{λΔt} z + β₀ V⁻¹B F_n + β₁ V⁻¹B F_{n+1}`.
 //!    **Green path**: `r_n = Σ_{j≥1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s` from the patch's
-//!    discrete Green's functions ([`crate::frequency::GreenFunctions`]); the forces then drive
-//!    the same modal state for the full response.
+//!    discrete Green's functions ([`crate::frequency::GreenFunctions`]), the history convolved
+//!    by partitioned overlap-save ([`history`]); the forces then drive the same modal state
+//!    for the full response.
 //! 5. **Hub wrench**: the rim (foundation) reactions `R η` (+ `β_R R η̇`), and as a check the
 //!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
 
 pub mod foh;
+pub mod history;
 pub mod law;
 pub mod newton;
 mod points;

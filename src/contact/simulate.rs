@@ -3,6 +3,7 @@
 //! discretised modal model) before any time step; [`Simulation::run`] steps it.
 
 use super::foh::{FohModal, OutputRows};
+use super::history::{DirectHistory, History, PartitionedHistory};
 use super::newton::Newton;
 use super::preload::{solve_static, StaticState, Target};
 use super::scenario::{Footprint, RoadRef, Scenario, SolverPath};
@@ -389,10 +390,8 @@ impl Simulation {
         let mut cut = None;
         let report_every = (self.n_steps / 100).max(1);
         let hub = self.statics.hub_height_m;
-        // Green path: force history relative to the static forces, newest first in a ring.
-        let glen = self.green.as_ref().map(|g| g.0.len).unwrap_or(0);
-        let mut hist = vec![0.0; glen.max(1) * nc];
-        let mut head = 0usize; // slot of F_{n−1} − F_s
+        // Green path: the history of ΔF = F − F_s, convolved with the patch's Green's functions.
+        let mut history = self.green.as_ref().map(|(g, _)| history_for(g));
         let h0 = match &self.green {
             Some((g, _)) => g.h0(),
             None => self.foh.h0.clone(),
@@ -403,20 +402,11 @@ impl Simulation {
                 cut = Some(t - self.dt_s);
                 break;
             }
-            if let Some((g, rest)) = &self.green {
+            if let (Some(h), Some((_, rest))) = (history.as_mut(), &self.green) {
                 // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
-                r.copy_from_slice(rest);
-                for j in 1..glen {
-                    let slot = (head + glen - (j - 1)) % glen;
-                    let df = &hist[slot * nc..(slot + 1) * nc];
-                    if df.iter().all(|v| *v == 0.0) {
-                        continue;
-                    }
-                    let blk = &g.data[j * nc * nc..(j + 1) * nc * nc];
-                    for a in 0..nc {
-                        let row = &blk[a * nc..(a + 1) * nc];
-                        r[a] += row.iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
-                    }
+                h.response(&mut r);
+                for (ri, si) in r.iter_mut().zip(rest) {
+                    *ri += si;
                 }
             } else {
                 self.foh.response(&y, &mut r);
@@ -443,11 +433,11 @@ impl Simulation {
             ntot += st.iterations;
             nmax = nmax.max(st.iterations);
             worst = worst.max(st.residual_n);
-            if glen > 0 {
-                head = (head + 1) % glen;
+            if let Some(h) = history.as_mut() {
                 for i in 0..nc {
-                    hist[head * nc + i] = f[i] - self.statics.forces_n[i];
+                    g[i] = f[i] - self.statics.forces_n[i];
                 }
+                h.push(&g);
             }
             // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
             let mut w = [0.0; 6];
@@ -518,5 +508,17 @@ impl Simulation {
             newton_worst_residual_n: worst,
             wall_s: start.elapsed().as_secs_f64(),
         })
+    }
+}
+
+/// The force-history convolver for these Green's functions: partitioned overlap-save with a
+/// block of about √(4L) (a power of two), or the direct sum when L is too short to gain.
+pub fn history_for(g: &crate::frequency::GreenFunctions) -> Box<dyn History + Send> {
+    let (nc, len) = (g.n_points, g.len);
+    let b = ((4.0 * len as f64).sqrt().ceil() as usize).next_power_of_two().clamp(8, 256);
+    if len <= 2 * b {
+        Box::new(DirectHistory::new(nc, len, &g.data))
+    } else {
+        Box::new(PartitionedHistory::new(nc, len, &g.data, b))
     }
 }
