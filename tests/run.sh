@@ -3,12 +3,14 @@
 # every test. Needs only the Rust toolchain; as root it installs Debian packages itself.
 #   fonts-dejavu-core  text in the PNG/SVG plots
 #   python3-venv       a virtual environment (.venv) with numpy, for the independent readers
+#   calculix-ccx       CalculiX 2.20 (ccx), for the 3D tyre tests (tests/fe.rs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need_apt=()
 [[ -f /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf ]] || need_apt+=(fonts-dejavu-core)
 if ! python3 -c 'import venv, ensurepip' >/dev/null 2>&1; then need_apt+=(python3-venv); fi
+command -v ccx >/dev/null || need_apt+=(calculix-ccx)
 if ((${#need_apt[@]})); then
   if [[ $(id -u) -eq 0 ]] && command -v apt-get >/dev/null; then
     echo "tests/run.sh: installing ${need_apt[*]}"

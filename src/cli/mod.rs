@@ -6,6 +6,7 @@
 mod campbell;
 mod common;
 mod dispersion;
+mod fe;
 mod frf;
 mod green;
 mod modes;
@@ -52,6 +53,9 @@ pub enum Command {
     Dispersion(dispersion::DispersionArgs),
     /// Discrete Green's functions of the contact patch (first-order hold), as NPZ.
     Green(green::GreenArgs),
+    /// 3D tyres from CalculiX: generate decks, run ccx, import the modal base, admittance.
+    #[command(subcommand)]
+    Fe(fe::FeCommand),
     /// Road profiles and surfaces: generate, sample, analyse.
     #[command(subcommand)]
     Road(road::RoadCommand),
@@ -90,6 +94,7 @@ pub fn run(cli: Cli) -> Result<(), crate::Error> {
         Command::Dispersion(a) => dispersion::run(a),
         Command::Green(a) => green::run(a),
         Command::Road(c) => road::run(c),
+        Command::Fe(c) => fe::run(c),
         Command::Simulate(a) => simulate::run(a),
         Command::Scenario(a) => simulate::run_scenario(a),
     }

@@ -11,6 +11,7 @@
 //! 200-element FE ring, free or on an elastic foundation). The on-disk format is [`format`]:
 //! an NPZ archive that numpy reads without this project.
 
+pub mod calculix;
 mod classify;
 pub mod format;
 mod model_file;
@@ -43,6 +44,8 @@ pub enum ModalBaseError {
     Invalid { name: String, message: String },
     #[error("modal base '{name}': mode {mode} is not mass-normalised: φᵀMφ = {value:.9} (expected 1 within {tol:e})")]
     NotMassNormalised { name: String, mode: usize, value: f64, tol: f64 },
+    #[error(transparent)]
+    Calculix(#[from] calculix::CalculixError),
     #[error("eigen-solve of the {what} failed: {source}")]
     Eigen { what: String, source: crate::linalg::LinalgError },
 }
@@ -50,7 +53,11 @@ pub enum ModalBaseError {
 impl ModalBaseError {
     /// True for numerical failures (exit code 1), false for bad input (exit code 2).
     pub fn is_numerical(&self) -> bool {
-        matches!(self, ModalBaseError::Eigen { .. })
+        match self {
+            ModalBaseError::Eigen { .. } => true,
+            ModalBaseError::Calculix(e) => e.is_numerical(),
+            _ => false,
+        }
     }
 }
 

@@ -1,0 +1,293 @@
+//! `rolltyre fe …`: 3D tyres from CalculiX — deck generation, the ccx runner, the importer
+//! and the point admittance of the imported tyre.
+
+use crate::modal_base::calculix::deck::{self, GroundParams, SectionParams, StepParams, TorusParams};
+use crate::modal_base::calculix::CalculixError;
+use crate::Error;
+use clap::{Args, Subcommand};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Subcommand)]
+pub enum FeCommand {
+    /// Write a CalculiX deck of the paper's torus (Table 2): JOB.inp, JOB_mat.inp (matrix
+    /// storage) and JOB.revolve.json (mesh structure for the importer).
+    Torus(TorusArgs),
+    /// Write a CalculiX deck of a user-given layered cross-section revolved about the axle.
+    Revolve(RevolveArgs),
+    /// Run ccx on JOB.inp (and JOB_mat.inp when present), streaming its progress.
+    Run(RunArgs),
+    /// Import a finished job as a modal base (.npz).
+    Import(ImportArgs),
+    /// Point admittance at the tread centre line at Ω = 0 and 20π rad/s (paper Fig. 7a), CSV + plot.
+    Admittance(AdmittanceArgs),
+}
+
+/// Options shared by the deck generators.
+#[derive(Debug, Args)]
+pub struct StepArgs {
+    /// Inflation pressure, Pa (0: no inflation step). Overrides the parameter file.
+    #[arg(long)]
+    pub pressure_pa: Option<f64>,
+    /// Number of modes. Overrides the parameter file.
+    #[arg(long)]
+    pub modes: Option<usize>,
+    /// Press a flat ground against the tread to this deflection (mm, from the undeformed
+    /// tread radius) before the frequency step.
+    #[arg(long)]
+    pub deflection_mm: Option<f64>,
+    /// Output deck (JOB.inp; JOB_mat.inp and JOB.revolve.json are written beside it).
+    #[arg(short = 'o', long, default_value = "job.inp")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct TorusArgs {
+    /// Parameter file (TOML) with optional [torus] and [steps] tables (README: "3D tyres").
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Elements around the wheel.
+    #[arg(long)]
+    pub n_circ: Option<usize>,
+    /// Elements around the cross-section.
+    #[arg(long)]
+    pub n_section: Option<usize>,
+    /// Elements through the wall.
+    #[arg(long)]
+    pub n_wall: Option<usize>,
+    #[command(flatten)]
+    pub steps: StepArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RevolveArgs {
+    /// Section file (TOML): a [section] table (points, layers, materials, rim) and optional [steps].
+    pub section: PathBuf,
+    #[command(flatten)]
+    pub steps: StepArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The job (JOB.inp or JOB).
+    pub job: PathBuf,
+    /// Threads for ccx.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Do not run the matrix-storage companion JOB_mat.inp.
+    #[arg(long)]
+    pub no_matrices: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The job (JOB.inp or JOB) whose results to import.
+    pub job: PathBuf,
+    /// Output modal base (.npz).
+    #[arg(short = 'o', long, default_value = "tyre.npz")]
+    pub output: PathBuf,
+    /// Tolerance of the mass-normalisation check |φᵀMφ − 1|.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Print the import summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct AdmittanceArgs {
+    /// Modal base (.npz from `fe import`, or any model `rolltyre modes` accepts).
+    pub model: String,
+    /// Spin rates, rad/s (comma-separated).
+    #[arg(long, default_value = "0,62.83185307179586")]
+    pub spin_rad_per_s: String,
+    /// Frequency range, Hz, START:STOP:COUNT.
+    #[arg(long, default_value = "10:300:581")]
+    pub freq_hz: String,
+    /// Eulerian derivative: inertial (default) or the paper's.
+    #[arg(long, value_enum, default_value_t = super::common::FormulationArg::Inertial)]
+    pub formulation: super::common::FormulationArg,
+    /// Override the model's damping: none, modal:ZETA or rayleigh:ALPHA_PER_S[,BETA_S].
+    #[arg(long, default_value = "modal:0.02")]
+    pub damping: String,
+    /// CSV output.
+    #[arg(short = 'o', long, default_value = "admittance.csv")]
+    pub output: PathBuf,
+    /// Plot (.png or .svg); "none" to skip.
+    #[arg(long, default_value = "admittance.png")]
+    pub plot: String,
+}
+
+pub fn run(c: FeCommand) -> Result<(), Error> {
+    match c {
+        FeCommand::Torus(a) => torus(a),
+        FeCommand::Revolve(a) => revolve(a),
+        FeCommand::Run(a) => run_job(a),
+        FeCommand::Import(a) => import(a),
+        FeCommand::Admittance(a) => admittance(a),
+    }
+}
+
+fn cerr(e: CalculixError) -> Error {
+    Error::ModalBase(e.into())
+}
+
+#[derive(serde::Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct TorusFile {
+    torus: Option<TorusParams>,
+    steps: Option<StepParams>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SectionFile {
+    section: SectionParams,
+    steps: Option<StepParams>,
+}
+
+/// Read a TOML parameter file; errors name the file and line.
+fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| cerr(CalculixError::Io { path: path.into(), source }))?;
+    toml::from_str(&text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
+        cerr(CalculixError::Parse { path: path.into(), line, message: e.message().trim().to_string() })
+    })
+}
+
+fn apply_steps(mut s: StepParams, a: &StepArgs) -> Result<StepParams, Error> {
+    if let Some(p) = a.pressure_pa {
+        s.pressure_pa = p;
+    }
+    if let Some(m) = a.modes {
+        s.modes = m;
+    }
+    if let Some(d) = a.deflection_mm {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::Usage(format!("--deflection-mm {d}: must be a finite number > 0")));
+        }
+        let mut g = s.ground.take().unwrap_or_else(GroundParams::default);
+        g.deflection_m = d * 1e-3;
+        s.ground = Some(g);
+    }
+    Ok(s)
+}
+
+fn write(deck: &deck::Deck, out: &Path) -> Result<(), Error> {
+    deck::write_deck(deck, out).map_err(cerr)?;
+    let stem = deck::job_stem(out);
+    eprintln!(
+        "wrote {} ({} nodes, {} C3D20R elements, {} modes), {} and {}",
+        deck::with_suffix(&stem, ".inp").display(),
+        deck.n_nodes,
+        deck.n_elements,
+        deck.info.modes,
+        deck::with_suffix(&stem, "_mat.inp").display(),
+        deck::with_suffix(&stem, ".revolve.json").display()
+    );
+    Ok(())
+}
+
+fn torus(a: TorusArgs) -> Result<(), Error> {
+    let file: TorusFile = match &a.params {
+        Some(p) => read_toml(p)?,
+        None => TorusFile::default(),
+    };
+    let src = a.params.clone().unwrap_or_else(|| PathBuf::from("--params"));
+    let mut t = file.torus.unwrap_or_default();
+    if let Some(n) = a.n_circ {
+        t.n_circ = n;
+    }
+    if let Some(n) = a.n_section {
+        t.n_section = n;
+    }
+    if let Some(n) = a.n_wall {
+        t.n_wall = n;
+    }
+    t.check().map_err(|(field, message)| cerr(CalculixError::Params { path: src.clone(), field: format!("torus.{field}"), message }))?;
+    let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
+    let desc = format!(
+        "torus R = {} m, section r = {} m, wall {} m, E = {:e} Pa, nu = {}, rho = {} kg/m3, {} x {} x {} C3D20R, p = {:e} Pa{}",
+        t.outer_radius_m,
+        t.section_radius_m,
+        t.wall_m,
+        t.youngs_modulus_pa,
+        t.poisson,
+        t.density_kg_per_m3,
+        t.n_circ,
+        t.n_section,
+        t.n_wall,
+        steps.pressure_pa,
+        steps.ground.as_ref().map(|g| format!(", ground deflection {} mm", g.deflection_m * 1e3)).unwrap_or_default()
+    );
+    let d = deck::build_deck(&t.section(), t.n_circ, &steps, &desc).map_err(cerr)?;
+    write(&d, &a.steps.output)
+}
+
+fn revolve(a: RevolveArgs) -> Result<(), Error> {
+    let file: SectionFile = read_toml(&a.section)?;
+    let grid = file.section.grid().map_err(|(field, message)| {
+        cerr(CalculixError::Params { path: a.section.clone(), field: format!("section.{field}"), message })
+    })?;
+    let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
+    let desc = format!(
+        "revolve of {} ({} x {} x {} C3D20R), p = {:e} Pa",
+        a.section.display(),
+        file.section.n_circ,
+        grid.n_along,
+        grid.n_thick,
+        steps.pressure_pa
+    );
+    let d = deck::build_deck(&grid, file.section.n_circ, &steps, &desc).map_err(cerr)?;
+    write(&d, &a.steps.output)
+}
+
+fn run_job(a: RunArgs) -> Result<(), Error> {
+    use crate::modal_base::calculix::run::run_ccx;
+    let stem = deck::job_stem(&a.job);
+    let mut jobs = vec![stem.clone()];
+    let mat = deck::with_suffix(&stem, "_mat");
+    if !a.no_matrices && deck::with_suffix(&mat, ".inp").is_file() {
+        jobs.push(mat);
+    }
+    for j in jobs {
+        eprintln!("ccx {} ({} threads)", j.display(), a.threads);
+        let s = run_ccx(&j, a.threads, |l| eprintln!("  ccx: {l}")).map_err(cerr)?;
+        eprintln!("ccx {}: {:.1} s wall, peak memory {:.0} MB", j.display(), s.wall_s, s.peak_rss_mb);
+    }
+    Ok(())
+}
+
+fn import(a: ImportArgs) -> Result<(), Error> {
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(Error::Usage(format!("--tol {}: must be a finite number > 0", a.tol)));
+    }
+    let stem = deck::job_stem(&a.job);
+    let (base, rep) = crate::modal_base::calculix::import::import(&stem, a.tol)?;
+    crate::modal_base::format::save(&base, &a.output)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rep).expect("report serialises"));
+    }
+    eprintln!(
+        "imported {}: {} nodes, {} DOFs, {} modes {:.1}–{:.1} Hz; |φᵀMφ − 1| ≤ {:.1e}; .eig vs .dat {:.1e}, vs .frd {:.1e}; {:.2} s → {}",
+        stem.display(),
+        rep.n_nodes,
+        rep.n_dofs,
+        rep.n_modes,
+        rep.f_min_hz,
+        rep.f_max_hz,
+        rep.mass_normalisation_error,
+        rep.eigenvalue_dat_rel,
+        rep.frd_mode_rel,
+        rep.seconds,
+        a.output.display()
+    );
+    if let Some(f) = rep.ground_force_n {
+        eprintln!("static ground force on the tyre: fx = {:.1} N, fy = {:.1} N, fz = {:.1} N", f[0], f[1], f[2]);
+    }
+    Ok(())
+}
+
+fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
+    let _ = a;
+    Err(Error::Usage("fe admittance: not yet".into()))
+}
