@@ -5,3 +5,4 @@ mod rotation;
 mod road;
 mod frequency;
 mod contact;
+mod fe;

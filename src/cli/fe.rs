@@ -288,6 +288,78 @@ fn import(a: ImportArgs) -> Result<(), Error> {
 }
 
 fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
-    let _ = a;
-    Err(Error::Usage("fe admittance: not yet".into()))
+    use crate::frequency::{contact_node, probe_rows, Direction, Poles, Probe};
+    use crate::modal_base::Damping;
+    use crate::output::plot::{xy_plot, Series};
+    use crate::output::{write_csv, CsvTable};
+    use crate::rotation::{DerivativeMethod, RotatingModel};
+    use faer::c64;
+    let bad = |why: &str| Error::Usage(format!("--spin-rad-per-s '{}': {why}", a.spin_rad_per_s));
+    let spins: Vec<f64> = a
+        .spin_rad_per_s
+        .split(',')
+        .map(|t| super::common::parse_finite(t, bad))
+        .collect::<Result<_, _>>()?;
+    let f_hz = super::common::parse_range("--freq-hz", &a.freq_hz)?;
+    if f_hz.iter().any(|f| *f <= 0.0) {
+        return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be > 0", a.freq_hz)));
+    }
+    let plot = super::common::plot_arg(&a.plot)?;
+    let damping = Damping::parse_cli(&a.damping).map_err(Error::Usage)?;
+    let base = super::common::resolve_model(&a.model)?;
+    // Drive and response: the tread centre line at the bottom, radial (point admittance).
+    let node = contact_node(&base);
+    let probe = Probe::along(&base, node, Direction::Radial).map_err(|e| Error::Usage(format!("tread centre node {node}: {e}")))?;
+    let rows = probe_rows(&base, std::slice::from_ref(&probe));
+    let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?;
+    let w: Vec<f64> = f_hz.iter().map(|f| crate::units::hz_to_rad_per_s(*f)).collect();
+    let mut header = vec!["frequency_hz".to_string()];
+    let mut curves = Vec::new();
+    for &om in &spins {
+        header.push(format!("admittance_db_spin_{om:.3}"));
+        header.push(format!("phase_deg_spin_{om:.3}"));
+        let h = Poles::new(&model, om)?.project(rows.as_ref(), rows.as_ref()).sweep(&w);
+        let y: Vec<c64> = h.iter().zip(&w).map(|(h, &wi)| c64::new(0.0, wi) * h[(0, 0)]).collect();
+        curves.push(y);
+    }
+    let hdr: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    let mut t = CsvTable::new(&hdr);
+    let db = |y: c64| 20.0 * y.norm().max(1e-300).log10();
+    for (i, f) in f_hz.iter().enumerate() {
+        let mut row = vec![format!("{f:.6}")];
+        for c in &curves {
+            row.push(format!("{:.4}", db(c[i])));
+            row.push(format!("{:.3}", c[i].arg().to_degrees()));
+        }
+        t.push(row);
+    }
+    write_csv(&a.output, &t)?;
+    eprintln!("wrote {} (point admittance, node {node}, {} spins)", a.output.display(), spins.len());
+    if let Some(p) = plot {
+        let colors = [plotters::style::RGBColor(31, 119, 180), plotters::style::RGBColor(214, 39, 40), plotters::style::RGBColor(44, 160, 44)];
+        let series: Vec<Series> = curves
+            .iter()
+            .zip(&spins)
+            .enumerate()
+            .map(|(k, (c, om))| Series {
+                label: format!("Ω = {om:.1} rad/s"),
+                color: colors[k % colors.len()],
+                points: f_hz.iter().zip(c).map(|(f, y)| (*f, db(*y))).collect(),
+                line: true,
+            })
+            .collect();
+        let (lo, hi) = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        xy_plot(
+            &p,
+            &format!("{}: point admittance at the tread centre line ({})", base.name, model.ops.formulation.as_str()),
+            "frequency (Hz)",
+            "admittance (dB re 1 m/(N s))",
+            (f_hz[0], *f_hz.last().unwrap()),
+            (lo - 5.0, hi + 5.0),
+            &series,
+            &[],
+        )?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
 }

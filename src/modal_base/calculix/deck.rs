@@ -719,10 +719,10 @@ pub fn build_deck(sec: &SectionGrid, n_circ: usize, steps: &StepParams, descript
     }
     if let Some(g) = &steps.ground {
         static_steps += 1;
-        let nl = if steps.pressure_pa > 0.0 { "NLGEOM, " } else { "NLGEOM, " };
+        let nl = "NLGEOM, ";
         let _ = writeln!(
             steps_text,
-            "** Step {static_steps}: the ground rises by gap + deflection\n*STEP, {nl}INC=400\n*STATIC\n0.05, 1.0, 1e-6, 0.1\n*BOUNDARY\nNGROUND, 2, 2, {:e}\n*NODE FILE\nU, RF\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*NODE PRINT, NSET=NGROUND, TOTALS=ONLY\nRF\n*END STEP",
+            "** Step {static_steps}: the ground rises by gap + deflection\n*STEP, {nl}INC=400\n*STATIC\n0.1, 1.0, 1e-6, 0.2\n*BOUNDARY\nNGROUND, 2, 2, {:e}\n*NODE FILE\nU, RF\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*NODE PRINT, NSET=NGROUND, TOTALS=ONLY\nRF\n*END STEP",
             g.gap_m + g.deflection_m
         );
     }
