@@ -1,4 +1,9 @@
 //! Contact points: tread candidates within an angular window around the bottom of the tyre.
+//!
+//! On a ring the candidates form one row along x. On a 3D base (a revolved section) they form
+//! a 2D patch: circumferential positions × lateral positions on the tread; points are sorted
+//! by x (trailing side first), then z, and the footprint length is the circumferential spacing
+//! of the distinct x positions (not the spacing of the sorted list).
 
 use super::ContactError;
 use crate::modal_base::{DofKind, ModalBase};
@@ -12,8 +17,10 @@ pub struct ContactPoints {
     pub x_m: Vec<f64>,
     pub y_m: Vec<f64>,
     pub z_m: Vec<f64>,
-    /// Spacing along x between neighbouring points, m (footprint length).
+    /// Spacing along x between neighbouring circumferential positions, m (footprint length).
     pub spacing_m: f64,
+    /// Number of distinct lateral (z) positions: 1 on a ring, the tread rows on a 3D base.
+    pub lateral_rows: usize,
     /// `rows[(i, k)]`: vertical (+y) displacement of point i per unit modal coordinate k.
     pub rows: Mat<f64>,
 }
@@ -39,7 +46,19 @@ impl ContactPoints {
                 half_width_rad.to_degrees()
             )));
         }
-        sel.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
+        // x, then z (the candidates of one circumferential position share x up to rounding).
+        // Grouped by the undeformed x (a loaded tyre's deformation moves a column's points
+        // by different amounts).
+        let tol = 1e-9 * base.rolling_radius_m.max(1e-3);
+        let xu = |node: usize| base.nodes_undeformed[node][0];
+        sel.sort_by(|a, b| {
+            let (za, zb) = (base.nodes[a.1][2], base.nodes[b.1][2]);
+            if (xu(a.1) - xu(b.1)).abs() <= tol {
+                za.partial_cmp(&zb).unwrap()
+            } else {
+                xu(a.1).partial_cmp(&xu(b.1)).unwrap()
+            }
+        });
         let m = base.n_modes();
         let nc = sel.len();
         let mut rows = Mat::<f64>::zeros(nc, m);
@@ -60,13 +79,28 @@ impl ContactPoints {
             }
         }
         let xs: Vec<f64> = sel.iter().map(|s| s.0).collect();
-        let spacing = if nc > 1 { (xs[nc - 1] - xs[0]) / (nc - 1) as f64 } else { 0.0 };
+        let mut distinct_x = 1usize;
+        for w in sel.windows(2) {
+            if xu(w[1].1) - xu(w[0].1) > tol {
+                distinct_x += 1;
+            }
+        }
+        let mut zs: Vec<f64> = sel.iter().map(|s| base.nodes[s.1][2]).collect();
+        zs.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let mut lateral_rows = 1usize;
+        for w in zs.windows(2) {
+            if w[1] - w[0] > 1e-6 * base.rolling_radius_m.max(1e-3) {
+                lateral_rows += 1;
+            }
+        }
+        let spacing = if distinct_x > 1 { (xs[nc - 1] - xs[0]) / (distinct_x - 1) as f64 } else { 0.0 };
         Ok(ContactPoints {
             nodes: sel.iter().map(|s| s.1).collect(),
             x_m: xs,
             y_m: sel.iter().map(|s| base.nodes[s.1][1]).collect(),
             z_m: sel.iter().map(|s| base.nodes[s.1][2]).collect(),
             spacing_m: spacing,
+            lateral_rows,
             rows,
         })
     }
