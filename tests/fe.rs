@@ -325,3 +325,37 @@ fn deck_generator_rejects_bad_parameters_with_the_field_name() {
     let mat = std::fs::read_to_string(d.join("j_mat.inp")).unwrap();
     assert!(mat.contains("SOLVER=MATRIXSTORAGE"));
 }
+
+#[test]
+fn rolling_3d_base_over_a_half_width_cleat_gives_a_roll_moment_from_the_rim_reactions() {
+    if !have_ccx() {
+        return;
+    }
+    let (stem, base) = inflated();
+    assert!(base.rim_reaction.is_some());
+    let dir = crate::util::TempDir::new("fe-roll");
+    let npz = stem.with_extension("npz");
+    // A 3D road: level, then a 5 mm cleat on the left half (z < 0) only.
+    let scenario = format!(
+        "tyre = '{}'\ndamping = {{ kind = \"none\" }}\nspeed_kmh = 20.0\nload_n = 2000.0\nduration_s = 0.12\nsample_rate_hz = 10000.0\nroad_start_m = 1.0\n\
+         road = {{ spacing_m = 0.005, width_m = 0.4, lateral_spacing_m = 0.01, section = [{{ kind = \"flat\", length_m = 1.3 }}, {{ kind = \"cleat\", height_m = 0.005, length_m = 0.05, z_range_m = [-0.2, 0.0] }}, {{ kind = \"flat\", length_m = 2.0 }}] }}\n\
+         [contact]\nwindow_deg = 30.0\nstiffness_n_per_m = 5.0e6\nfootprint_half_width_m = 0.01\n[output]\nplots = false\n",
+        npz.display()
+    );
+    std::fs::write(dir.join("s.toml"), scenario).unwrap();
+    let (code, out, err) = run(&["simulate", "s.toml", "-o", "out"], dir.path());
+    assert_eq!(code, 0, "{out}\n{err}");
+    let csv = std::fs::read_to_string(dir.join("out/hub.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|t| t.parse().unwrap()).collect()).collect();
+    // Before the cleat (first 10 ms) the road is level and symmetric: no roll moment.
+    let mx_before = rows.iter().take(100).map(|r| r[4].abs()).fold(0.0, f64::max);
+    let mx_peak = rows.iter().map(|r| r[4].abs()).fold(0.0, f64::max);
+    let fz_mean: f64 = rows.iter().take(100).map(|r| r[3]).sum::<f64>() / 100.0;
+    eprintln!("3D roll: Mx before the cleat ≤ {mx_before:.3e} N·m, peak {mx_peak:.2} N·m, Fz {fz_mean:.1} N");
+    assert!(mx_before < 1e-6 * fz_mean.abs().max(1.0), "roll moment {mx_before} N·m on a level road");
+    assert!(mx_peak > 1.0, "the half-width cleat must roll the tyre: peak |Mx| = {mx_peak} N·m");
+    assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite())), "non-finite hub wrench");
+    // The momentum balance on the level part equals the load (force of the tyre on the hub).
+    let fz_mom: f64 = rows.iter().take(100).map(|r| r[11]).sum::<f64>() / 100.0;
+    assert!((fz_mom - 2000.0).abs() < 0.01 * 2000.0, "momentum-balance Fz {fz_mom} N, load 2000 N");
+}
