@@ -18,6 +18,9 @@ pub enum FeCommand {
     Run(RunArgs),
     /// Import a finished job as a modal base (.npz).
     Import(ImportArgs),
+    /// Residual (static) flexibility at the contact patch: how much of the static compliance
+    /// K⁻¹ the kept modes miss (CG on the stored stiffness matrix).
+    Residual(ResidualArgs),
     /// Point admittance at the tread centre line at Ω = 0 and 20π rad/s (paper Fig. 7a), CSV + plot.
     Admittance(AdmittanceArgs),
 }
@@ -94,6 +97,21 @@ pub struct ImportArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct ResidualArgs {
+    /// Modal base with a stiffness matrix (.npz from `fe import`).
+    pub model: String,
+    /// Contact window, degrees about straight down (as the scenario's window_deg).
+    #[arg(long, default_value_t = 20.0)]
+    pub window_deg: f64,
+    /// CG tolerance (relative residual).
+    #[arg(long, default_value_t = 1e-10)]
+    pub tol: f64,
+    /// CG iteration limit per column.
+    #[arg(long, default_value_t = 200_000)]
+    pub max_iter: usize,
+}
+
+#[derive(Debug, Args)]
 pub struct AdmittanceArgs {
     /// Modal base (.npz from `fe import`, or any model `rolltyre modes` accepts).
     pub model: String,
@@ -124,7 +142,46 @@ pub fn run(c: FeCommand) -> Result<(), Error> {
         FeCommand::Run(a) => run_job(a),
         FeCommand::Import(a) => import(a),
         FeCommand::Admittance(a) => admittance(a),
+        FeCommand::Residual(a) => residual(a),
     }
+}
+
+fn residual(a: ResidualArgs) -> Result<(), Error> {
+    use crate::modal_base::DofKind;
+    if !(a.window_deg.is_finite() && a.window_deg > 0.0 && a.window_deg < 90.0) {
+        return Err(Error::Usage(format!("--window-deg {}: must lie in (0, 90)", a.window_deg)));
+    }
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(Error::Usage(format!("--tol {}: must be a finite number > 0", a.tol)));
+    }
+    let base = super::common::resolve_model(&a.model)?;
+    let pts = crate::contact::ContactPoints::window(&base, a.window_deg.to_radians())?;
+    let map = base.dof_map();
+    let rows: Vec<usize> = pts
+        .nodes
+        .iter()
+        .map(|&n| map[n][DofKind::Uy.code() as usize].ok_or_else(|| Error::Usage(format!("contact node {n} has no u_y DOF"))))
+        .collect::<Result<_, _>>()?;
+    let t0 = std::time::Instant::now();
+    let (res, full) = crate::modal_base::residual::residual_flexibility(&base, &rows, a.tol, a.max_iter)?;
+    let secs = t0.elapsed().as_secs_f64();
+    println!("node,x_m,z_m,full_compliance_m_per_n,modal_compliance_m_per_n,residual_fraction");
+    let mut worst: f64 = 0.0;
+    for (i, &n) in pts.nodes.iter().enumerate() {
+        let f = full[(i, i)];
+        let r = res[(i, i)];
+        worst = worst.max(r / f);
+        println!("{n},{:.6},{:.6},{f:.6e},{:.6e},{:.4}", base.nodes[n][0], base.nodes[n][2], f - r, r / f);
+    }
+    eprintln!(
+        "{}: {} contact points, {} modes: the kept modes miss up to {:.1} % of the static point compliance (CG {:.1} s)",
+        base.name,
+        rows.len(),
+        base.n_modes(),
+        100.0 * worst,
+        secs
+    );
+    Ok(())
 }
 
 fn cerr(e: CalculixError) -> Error {

@@ -16,6 +16,7 @@ mod classify;
 pub mod format;
 mod model_file;
 pub mod npz;
+pub mod residual;
 pub mod ring_analytic;
 pub mod ring_fe;
 mod sparse;
