@@ -19,14 +19,16 @@ fn have_ccx() -> bool {
     ok
 }
 
+/// `target/tmp/fe-fixtures`: reused (overwritten) by every run, so nothing piles up in /tmp.
 fn fixture_dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rolltyre-test-fe-{}", std::process::id()));
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fe-fixtures");
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
-/// Generate, run and import one job; returns (job stem, base).
-fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase) {
+/// Generate, run and import one job; returns (job stem, base, import report). The bulky ccx
+/// outputs are deleted after the import (the temporary directory outlives the statics).
+fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     let dir = fixture_dir();
     let inp = format!("{name}.inp");
     let mut a = vec!["fe", "torus", "-o", &inp];
@@ -36,36 +38,42 @@ fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase) {
     let (code, _, err) = run(&["fe", "run", &inp, "--threads", "2"], &dir);
     assert_eq!(code, 0, "fe run {name}: {err}");
     let npz = format!("{name}.npz");
-    let (code, _, err) = run(&["fe", "import", name, "-o", &npz], &dir);
+    let (code, out, err) = run(&["fe", "import", name, "-o", &npz, "--json"], &dir);
     assert_eq!(code, 0, "fe import {name}: {err}");
     eprintln!("{name}: {}", err.trim());
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     let base = format::load(&dir.join(&npz)).unwrap();
-    (dir.join(name), base)
+    for suffix in [".frd", ".eig", "_mat.frd", "_mat.mas", "_mat.sti", "_mat.dof", ".inp", "_mat.inp"] {
+        let _ = std::fs::remove_file(dir.join(format!("{name}{suffix}")));
+    }
+    (dir.join(name), base, report)
 }
 
+type Fixture = (PathBuf, ModalBase, serde_json::Value);
+
 /// The inflated coarse torus (24 × 16 × 2, 1e6 Pa), 16 modes (to about 450 Hz).
-fn inflated() -> &'static (PathBuf, ModalBase) {
-    static F: OnceLock<(PathBuf, ModalBase)> = OnceLock::new();
+fn inflated() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("inflated", &["--n-circ", "24", "--n-section", "16", "--modes", "16"]))
 }
 
 /// The uninflated coarse torus (24 × 16 × 2), 14 modes.
-fn uninflated() -> &'static (PathBuf, ModalBase) {
-    static F: OnceLock<(PathBuf, ModalBase)> = OnceLock::new();
+fn uninflated() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("uninflated", &["--n-circ", "24", "--n-section", "16", "--modes", "14", "--pressure-pa", "0"]))
 }
 
 /// A finer uninflated mesh (32 × 24 × 2), 14 modes. The section counts 16 and 24 both put
 /// grid points on the ±22.5° edges of the clamped rim band, so the two meshes clamp the same
 /// band (with 20 the band would shrink to ±18° and soften the tyre).
-fn uninflated_fine() -> &'static (PathBuf, ModalBase) {
-    static F: OnceLock<(PathBuf, ModalBase)> = OnceLock::new();
+fn uninflated_fine() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("uninflated-fine", &["--n-circ", "32", "--n-section", "24", "--modes", "14", "--pressure-pa", "0"]))
 }
 
 /// The inflated torus pressed 10 mm onto a flat ground, 12 modes.
-fn loaded() -> &'static (PathBuf, ModalBase) {
-    static F: OnceLock<(PathBuf, ModalBase)> = OnceLock::new();
+fn loaded() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("loaded", &["--n-circ", "24", "--n-section", "16", "--modes", "12", "--deflection-mm", "10"]))
 }
 
@@ -113,7 +121,7 @@ fn coarse_torus_frequencies_equal_ccx_eigenvalues_and_modes_are_mass_normalised(
     if !have_ccx() {
         return;
     }
-    let (stem, base) = inflated();
+    let (stem, base, _) = inflated();
     let dat = dat_eigenvalues(&stem.with_extension("dat"));
     assert_eq!(dat.len(), base.n_modes(), "modes in the .dat vs the base");
     for (k, (&w, &l)) in base.omega_rad_per_s.iter().zip(&dat).enumerate() {
@@ -144,7 +152,7 @@ fn rim_reactions_of_uninflated_torus_equal_minus_omega_squared_gamma() {
     if !have_ccx() {
         return;
     }
-    let (stem, base) = uninflated();
+    let (stem, base, _) = uninflated();
     let totals = dat_rim_totals(&stem.with_extension("dat"));
     assert_eq!(totals.len(), base.n_modes());
     let rim = base.rim_reaction.as_ref().expect("rim reactions imported");
@@ -260,14 +268,11 @@ fn loaded_tyre_splits_degenerate_pairs_in_the_base_and_reports_the_ground_force(
     if !have_ccx() {
         return;
     }
-    let (stem, base) = loaded();
+    let (_, base, rep) = loaded();
     // Pairs of the axisymmetric tyre are equal to 1e-6; the ground separates them.
     let w = &base.omega_rad_per_s;
     let lowest_gap = (w[1] - w[0]) / w[0];
     assert!(lowest_gap > 1e-3, "lowest pair still degenerate: {:.3} vs {:.3} Hz", w[0] / 6.283, w[1] / 6.283);
-    let (code, out, err) = run(&["fe", "import", stem.to_str().unwrap(), "-o", "again.npz", "--json"], stem.parent().unwrap());
-    assert_eq!(code, 0, "{err}");
-    let rep: serde_json::Value = serde_json::from_str(&out).unwrap();
     let fy = rep["ground_force_n"][1].as_f64().expect("ground force reported");
     assert!(fy > 100.0, "the ground pushes the tyre up: fy = {fy} N");
     // The deformed tread is flattened: the lowest tread node sits above the undeformed one.
@@ -331,7 +336,7 @@ fn rolling_3d_base_over_a_half_width_cleat_gives_a_roll_moment_from_the_rim_reac
     if !have_ccx() {
         return;
     }
-    let (stem, base) = inflated();
+    let (stem, base, _) = inflated();
     assert!(base.rim_reaction.is_some());
     let dir = crate::util::TempDir::new("fe-roll");
     let npz = stem.with_extension("npz");
