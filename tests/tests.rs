@@ -6,3 +6,4 @@ mod road;
 mod frequency;
 mod contact;
 mod mcap;
+mod fe;

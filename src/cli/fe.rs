@@ -1,0 +1,422 @@
+//! `rolltyre fe …`: 3D tyres from CalculiX — deck generation, the ccx runner, the importer
+//! and the point admittance of the imported tyre.
+
+use crate::modal_base::calculix::deck::{self, GroundParams, SectionParams, StepParams, TorusParams};
+use crate::modal_base::calculix::CalculixError;
+use crate::Error;
+use clap::{Args, Subcommand};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Subcommand)]
+pub enum FeCommand {
+    /// Write a CalculiX deck of the paper's torus (Table 2): JOB.inp, JOB_mat.inp (matrix
+    /// storage) and JOB.revolve.json (mesh structure for the importer).
+    Torus(TorusArgs),
+    /// Write a CalculiX deck of a user-given layered cross-section revolved about the axle.
+    Revolve(RevolveArgs),
+    /// Run ccx on JOB.inp (and JOB_mat.inp when present), streaming its progress.
+    Run(RunArgs),
+    /// Import a finished job as a modal base (.npz).
+    Import(ImportArgs),
+    /// Residual (static) flexibility at the contact patch: how much of the static compliance
+    /// K⁻¹ the kept modes miss (CG on the stored stiffness matrix).
+    Residual(ResidualArgs),
+    /// Point admittance at the tread centre line at Ω = 0 and 20π rad/s (paper Fig. 7a), CSV + plot.
+    Admittance(AdmittanceArgs),
+}
+
+/// Options shared by the deck generators.
+#[derive(Debug, Args)]
+pub struct StepArgs {
+    /// Inflation pressure, Pa (0: no inflation step). Overrides the parameter file.
+    #[arg(long)]
+    pub pressure_pa: Option<f64>,
+    /// Number of modes. Overrides the parameter file.
+    #[arg(long)]
+    pub modes: Option<usize>,
+    /// Press a flat ground against the tread to this deflection (mm, from the undeformed
+    /// tread radius) before the frequency step.
+    #[arg(long)]
+    pub deflection_mm: Option<f64>,
+    /// Output deck (JOB.inp; JOB_mat.inp and JOB.revolve.json are written beside it).
+    #[arg(short = 'o', long, default_value = "job.inp")]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct TorusArgs {
+    /// Parameter file (TOML) with optional [torus] and [steps] tables (README: "3D tyres").
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+    /// Elements around the wheel.
+    #[arg(long)]
+    pub n_circ: Option<usize>,
+    /// Elements around the cross-section.
+    #[arg(long)]
+    pub n_section: Option<usize>,
+    /// Elements through the wall.
+    #[arg(long)]
+    pub n_wall: Option<usize>,
+    #[command(flatten)]
+    pub steps: StepArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RevolveArgs {
+    /// Section file (TOML): a [section] table (points, layers, materials, rim) and optional [steps].
+    pub section: PathBuf,
+    #[command(flatten)]
+    pub steps: StepArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// The job (JOB.inp or JOB).
+    pub job: PathBuf,
+    /// Threads for ccx.
+    #[arg(long, default_value_t = 2)]
+    pub threads: usize,
+    /// Do not run the matrix-storage companion JOB_mat.inp.
+    #[arg(long)]
+    pub no_matrices: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The job (JOB.inp or JOB) whose results to import.
+    pub job: PathBuf,
+    /// Output modal base (.npz).
+    #[arg(short = 'o', long, default_value = "tyre.npz")]
+    pub output: PathBuf,
+    /// Tolerance of the mass-normalisation check |φᵀMφ − 1|.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tol: f64,
+    /// Print the import summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ResidualArgs {
+    /// Modal base with a stiffness matrix (.npz from `fe import`).
+    pub model: String,
+    /// Contact window, degrees about straight down (as the scenario's window_deg).
+    #[arg(long, default_value_t = 20.0)]
+    pub window_deg: f64,
+    /// CG tolerance (relative residual).
+    #[arg(long, default_value_t = 1e-10)]
+    pub tol: f64,
+    /// CG iteration limit per column.
+    #[arg(long, default_value_t = 200_000)]
+    pub max_iter: usize,
+}
+
+#[derive(Debug, Args)]
+pub struct AdmittanceArgs {
+    /// Modal base (.npz from `fe import`, or any model `rolltyre modes` accepts).
+    pub model: String,
+    /// Spin rates, rad/s (comma-separated).
+    #[arg(long, default_value = "0,62.83185307179586")]
+    pub spin_rad_per_s: String,
+    /// Frequency range, Hz, START:STOP:COUNT.
+    #[arg(long, default_value = "10:300:581")]
+    pub freq_hz: String,
+    /// Eulerian derivative: inertial (default) or the paper's.
+    #[arg(long, value_enum, default_value_t = super::common::FormulationArg::Inertial)]
+    pub formulation: super::common::FormulationArg,
+    /// Override the model's damping: none, modal:ZETA or rayleigh:ALPHA_PER_S[,BETA_S].
+    #[arg(long, default_value = "modal:0.02")]
+    pub damping: String,
+    /// CSV output.
+    #[arg(short = 'o', long, default_value = "admittance.csv")]
+    pub output: PathBuf,
+    /// Plot (.png or .svg); "none" to skip.
+    #[arg(long, default_value = "admittance.png")]
+    pub plot: String,
+}
+
+pub fn run(c: FeCommand) -> Result<(), Error> {
+    match c {
+        FeCommand::Torus(a) => torus(a),
+        FeCommand::Revolve(a) => revolve(a),
+        FeCommand::Run(a) => run_job(a),
+        FeCommand::Import(a) => import(a),
+        FeCommand::Admittance(a) => admittance(a),
+        FeCommand::Residual(a) => residual(a),
+    }
+}
+
+fn residual(a: ResidualArgs) -> Result<(), Error> {
+    use crate::modal_base::DofKind;
+    if !(a.window_deg.is_finite() && a.window_deg > 0.0 && a.window_deg < 90.0) {
+        return Err(Error::Usage(format!("--window-deg {}: must lie in (0, 90)", a.window_deg)));
+    }
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(Error::Usage(format!("--tol {}: must be a finite number > 0", a.tol)));
+    }
+    let base = super::common::resolve_model(&a.model)?;
+    let pts = crate::contact::ContactPoints::window(&base, a.window_deg.to_radians())?;
+    let map = base.dof_map();
+    let rows: Vec<usize> = pts
+        .nodes
+        .iter()
+        .map(|&n| map[n][DofKind::Uy.code() as usize].ok_or_else(|| Error::Usage(format!("contact node {n} has no u_y DOF"))))
+        .collect::<Result<_, _>>()?;
+    let t0 = std::time::Instant::now();
+    let (res, full) = crate::modal_base::residual::residual_flexibility(&base, &rows, a.tol, a.max_iter)?;
+    let secs = t0.elapsed().as_secs_f64();
+    println!("node,x_m,z_m,full_compliance_m_per_n,modal_compliance_m_per_n,residual_fraction");
+    let mut worst: f64 = 0.0;
+    for (i, &n) in pts.nodes.iter().enumerate() {
+        let f = full[(i, i)];
+        let r = res[(i, i)];
+        worst = worst.max(r / f);
+        println!("{n},{:.6},{:.6},{f:.6e},{:.6e},{:.4}", base.nodes[n][0], base.nodes[n][2], f - r, r / f);
+    }
+    eprintln!(
+        "{}: {} contact points, {} modes: the kept modes miss up to {:.1} % of the static point compliance (CG {:.1} s)",
+        base.name,
+        rows.len(),
+        base.n_modes(),
+        100.0 * worst,
+        secs
+    );
+    Ok(())
+}
+
+fn cerr(e: CalculixError) -> Error {
+    Error::ModalBase(e.into())
+}
+
+#[derive(serde::Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct TorusFile {
+    torus: Option<TorusParams>,
+    steps: Option<StepParams>,
+}
+
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SectionFile {
+    section: SectionParams,
+    steps: Option<StepParams>,
+}
+
+/// Read a TOML parameter file; errors name the file and line.
+fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| cerr(CalculixError::Io { path: path.into(), source }))?;
+    toml::from_str(&text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1).unwrap_or(0);
+        cerr(CalculixError::Parse { path: path.into(), line, message: e.message().trim().to_string() })
+    })
+}
+
+fn apply_steps(mut s: StepParams, a: &StepArgs) -> Result<StepParams, Error> {
+    if let Some(p) = a.pressure_pa {
+        s.pressure_pa = p;
+    }
+    if let Some(m) = a.modes {
+        s.modes = m;
+    }
+    if let Some(d) = a.deflection_mm {
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::Usage(format!("--deflection-mm {d}: must be a finite number > 0")));
+        }
+        let mut g = s.ground.take().unwrap_or_else(GroundParams::default);
+        g.deflection_m = d * 1e-3;
+        s.ground = Some(g);
+    }
+    Ok(s)
+}
+
+fn write(deck: &deck::Deck, out: &Path) -> Result<(), Error> {
+    deck::write_deck(deck, out).map_err(cerr)?;
+    let stem = deck::job_stem(out);
+    eprintln!(
+        "wrote {} ({} nodes, {} C3D20R elements, {} modes), {} and {}",
+        deck::with_suffix(&stem, ".inp").display(),
+        deck.n_nodes,
+        deck.n_elements,
+        deck.info.modes,
+        deck::with_suffix(&stem, "_mat.inp").display(),
+        deck::with_suffix(&stem, ".revolve.json").display()
+    );
+    Ok(())
+}
+
+fn torus(a: TorusArgs) -> Result<(), Error> {
+    let file: TorusFile = match &a.params {
+        Some(p) => read_toml(p)?,
+        None => TorusFile::default(),
+    };
+    let src = a.params.clone().unwrap_or_else(|| PathBuf::from("--params"));
+    let mut t = file.torus.unwrap_or_default();
+    if let Some(n) = a.n_circ {
+        t.n_circ = n;
+    }
+    if let Some(n) = a.n_section {
+        t.n_section = n;
+    }
+    if let Some(n) = a.n_wall {
+        t.n_wall = n;
+    }
+    t.check().map_err(|(field, message)| cerr(CalculixError::Params { path: src.clone(), field: format!("torus.{field}"), message }))?;
+    let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
+    let desc = format!(
+        "torus R = {} m, section r = {} m, wall {} m, E = {:e} Pa, nu = {}, rho = {} kg/m3, {} x {} x {} C3D20R, p = {:e} Pa{}",
+        t.outer_radius_m,
+        t.section_radius_m,
+        t.wall_m,
+        t.youngs_modulus_pa,
+        t.poisson,
+        t.density_kg_per_m3,
+        t.n_circ,
+        t.n_section,
+        t.n_wall,
+        steps.pressure_pa,
+        steps.ground.as_ref().map(|g| format!(", ground deflection {} mm", g.deflection_m * 1e3)).unwrap_or_default()
+    );
+    let d = deck::build_deck(&t.section(), t.n_circ, &steps, &desc).map_err(cerr)?;
+    write(&d, &a.steps.output)
+}
+
+fn revolve(a: RevolveArgs) -> Result<(), Error> {
+    let file: SectionFile = read_toml(&a.section)?;
+    let grid = file.section.grid().map_err(|(field, message)| {
+        cerr(CalculixError::Params { path: a.section.clone(), field: format!("section.{field}"), message })
+    })?;
+    let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
+    let desc = format!(
+        "revolve of {} ({} x {} x {} C3D20R), p = {:e} Pa",
+        a.section.display(),
+        file.section.n_circ,
+        grid.n_along,
+        grid.n_thick,
+        steps.pressure_pa
+    );
+    let d = deck::build_deck(&grid, file.section.n_circ, &steps, &desc).map_err(cerr)?;
+    write(&d, &a.steps.output)
+}
+
+fn run_job(a: RunArgs) -> Result<(), Error> {
+    use crate::modal_base::calculix::run::run_ccx;
+    let stem = deck::job_stem(&a.job);
+    let mut jobs = vec![stem.clone()];
+    let mat = deck::with_suffix(&stem, "_mat");
+    if !a.no_matrices && deck::with_suffix(&mat, ".inp").is_file() {
+        jobs.push(mat);
+    }
+    for j in jobs {
+        eprintln!("ccx {} ({} threads)", j.display(), a.threads);
+        let s = run_ccx(&j, a.threads, |l| eprintln!("  ccx: {l}")).map_err(cerr)?;
+        eprintln!("ccx {}: {:.1} s wall, peak memory {:.0} MB", j.display(), s.wall_s, s.peak_rss_mb);
+    }
+    Ok(())
+}
+
+fn import(a: ImportArgs) -> Result<(), Error> {
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(Error::Usage(format!("--tol {}: must be a finite number > 0", a.tol)));
+    }
+    let stem = deck::job_stem(&a.job);
+    let (base, rep) = crate::modal_base::calculix::import::import(&stem, a.tol)?;
+    crate::modal_base::format::save(&base, &a.output)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rep).expect("report serialises"));
+    }
+    eprintln!(
+        "imported {}: {} nodes, {} DOFs, {} modes {:.1}–{:.1} Hz; |φᵀMφ − 1| ≤ {:.1e}; .eig vs .dat {:.1e}, vs .frd {:.1e}; {:.2} s → {}",
+        stem.display(),
+        rep.n_nodes,
+        rep.n_dofs,
+        rep.n_modes,
+        rep.f_min_hz,
+        rep.f_max_hz,
+        rep.mass_normalisation_error,
+        rep.eigenvalue_dat_rel,
+        rep.frd_mode_rel,
+        rep.seconds,
+        a.output.display()
+    );
+    if let Some(f) = rep.ground_force_n {
+        eprintln!("static ground force on the tyre: fx = {:.1} N, fy = {:.1} N, fz = {:.1} N", f[0], f[1], f[2]);
+    }
+    Ok(())
+}
+
+fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
+    use crate::frequency::{contact_node, probe_rows, Direction, Poles, Probe};
+    use crate::modal_base::Damping;
+    use crate::output::plot::{xy_plot, Series};
+    use crate::output::{write_csv, CsvTable};
+    use crate::rotation::{DerivativeMethod, RotatingModel};
+    use faer::c64;
+    let bad = |why: &str| Error::Usage(format!("--spin-rad-per-s '{}': {why}", a.spin_rad_per_s));
+    let spins: Vec<f64> = a
+        .spin_rad_per_s
+        .split(',')
+        .map(|t| super::common::parse_finite(t, bad))
+        .collect::<Result<_, _>>()?;
+    let f_hz = super::common::parse_range("--freq-hz", &a.freq_hz)?;
+    if f_hz.iter().any(|f| *f <= 0.0) {
+        return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be > 0", a.freq_hz)));
+    }
+    let plot = super::common::plot_arg(&a.plot)?;
+    let damping = Damping::parse_cli(&a.damping).map_err(Error::Usage)?;
+    let base = super::common::resolve_model(&a.model)?;
+    // Drive and response: the tread centre line at the bottom, radial (point admittance).
+    let node = contact_node(&base);
+    let probe = Probe::along(&base, node, Direction::Radial).map_err(|e| Error::Usage(format!("tread centre node {node}: {e}")))?;
+    let rows = probe_rows(&base, std::slice::from_ref(&probe));
+    let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?;
+    let w: Vec<f64> = f_hz.iter().map(|f| crate::units::hz_to_rad_per_s(*f)).collect();
+    let mut header = vec!["frequency_hz".to_string()];
+    let mut curves = Vec::new();
+    for &om in &spins {
+        header.push(format!("admittance_db_spin_{om:.3}"));
+        header.push(format!("phase_deg_spin_{om:.3}"));
+        let h = Poles::new(&model, om)?.project(rows.as_ref(), rows.as_ref()).sweep(&w);
+        let y: Vec<c64> = h.iter().zip(&w).map(|(h, &wi)| c64::new(0.0, wi) * h[(0, 0)]).collect();
+        curves.push(y);
+    }
+    let hdr: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    let mut t = CsvTable::new(&hdr);
+    let db = |y: c64| 20.0 * y.norm().max(1e-300).log10();
+    for (i, f) in f_hz.iter().enumerate() {
+        let mut row = vec![format!("{f:.6}")];
+        for c in &curves {
+            row.push(format!("{:.4}", db(c[i])));
+            row.push(format!("{:.3}", c[i].arg().to_degrees()));
+        }
+        t.push(row);
+    }
+    write_csv(&a.output, &t)?;
+    eprintln!("wrote {} (point admittance, node {node}, {} spins)", a.output.display(), spins.len());
+    if let Some(p) = plot {
+        let colors = [plotters::style::RGBColor(31, 119, 180), plotters::style::RGBColor(214, 39, 40), plotters::style::RGBColor(44, 160, 44)];
+        let series: Vec<Series> = curves
+            .iter()
+            .zip(&spins)
+            .enumerate()
+            .map(|(k, (c, om))| Series {
+                label: format!("Ω = {om:.1} rad/s"),
+                color: colors[k % colors.len()],
+                points: f_hz.iter().zip(c).map(|(f, y)| (*f, db(*y))).collect(),
+                line: true,
+            })
+            .collect();
+        let (lo, hi) = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).fold((f64::MAX, f64::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        xy_plot(
+            &p,
+            &format!("{}: point admittance at the tread centre line ({})", base.name, model.ops.formulation.as_str()),
+            "frequency (Hz)",
+            "admittance (dB re 1 m/(N s))",
+            (f_hz[0], *f_hz.last().unwrap()),
+            (lo - 5.0, hi + 5.0),
+            &series,
+            &[],
+        )?;
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
