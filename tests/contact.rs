@@ -469,3 +469,26 @@ fn partitioned_overlap_save_history_equals_the_direct_sum() {
         eprintln!("history Nc {nc}, L {len}, B {b}: worst relative difference {worst:.1e}");
     }
 }
+
+#[test]
+fn a_run_that_fails_mid_way_keeps_every_finished_step_and_names_the_time() {
+    // Flat lead-in (the static state needs no Newton step), then a cleat that needs one:
+    // with no Newton iterations allowed the run must stop where the cleat arrives.
+    let cleat = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("roads/cleat-10mm-x-20mm.road.toml");
+    let road = format!("road={}", toml::Value::String(cleat.to_string_lossy().into_owned()));
+    let mut s = sim(&["speed_kmh=30", &road, "road_start_m=1.5", "duration_s=0.1"]);
+    s.scenario.contact.newton_max_iter = 0;
+    let (out, err) = s.run_partial(None, |_| {});
+    let err = err.expect("the run should have failed at the cleat").to_string();
+    let t_cut = out.cut_short_at_s.expect("cut_short_at_s");
+    assert!(err.contains("did not converge") && err.contains("t = "), "{err}");
+    assert_eq!(out.stopped_by.as_deref(), Some(err.as_str()));
+    // The cleat (at s = 2 m) passes under the front contact point at (0.5 m − x_max)/v and
+    // under the lowest point at 0.5 m / v: it touches the tread in between.
+    let x_max = s.points.x_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let (t_front, t_bottom) = ((0.5 - x_max) / s.speed_m_per_s, 0.5 / s.speed_m_per_s);
+    assert!(t_cut > t_front && t_cut < t_bottom, "stopped at {t_cut} s, expected between {t_front:.4} and {t_bottom:.4} s");
+    assert_eq!(out.records.len(), (t_cut / s.dt_s).round() as usize, "records up to the last good step");
+    assert!(out.records.iter().all(|r| r.wrench.iter().all(|v| v.is_finite())));
+    assert!(s.run(None, |_| {}).is_err(), "run() reports the same failure as an error");
+}

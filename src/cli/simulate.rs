@@ -92,9 +92,8 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
-    let out = sim.run(Some(&INTERRUPTED), |t| bar.set(t));
+    let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| bar.set(t));
     bar.finish();
-    let out = out?;
     let summary = summarise(&sim, &out);
     write_outputs(&sim, &out, &summary, &a.output, npz)?;
     if let Some(path) = &mcap_path {
@@ -115,6 +114,11 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         println!("{}", serde_json::to_string_pretty(&summary).unwrap());
     } else {
         print_summary(&summary, &a.output);
+    }
+    if let Some(e) = failure {
+        // Everything before the failing step is written and says so (summary, MCAP metadata).
+        eprintln!("rolltyre: the run stopped early; outputs in {} hold the steps up to t = {:.6} s", a.output.display(), out.cut_short_at_s.unwrap_or(0.0));
+        return Err(e);
     }
     if out.cut_short_at_s.is_some() {
         eprintln!("rolltyre: interrupted at t = {:.6} s; outputs hold what was finished", out.cut_short_at_s.unwrap());

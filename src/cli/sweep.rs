@@ -135,12 +135,13 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             .zip(sims.par_iter())
             .map(|(c, sim)| {
                 let mut last = 0.0;
-                let res = sim.run(Some(&INTERRUPTED), |t| {
+                let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
                     bar.advance(t - last);
                     last = t;
                 });
-                let outcome = match res {
-                    Ok(out) => {
+                // A failed run still writes the steps it finished (its summary says where it stopped).
+                let outcome = {
+                    {
                         let summary = summarise(sim, &out);
                         let dir = a.output.join(&c.name);
                         let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
@@ -153,12 +154,11 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                                 None => Ok(()),
                             }
                         });
-                        match written {
-                            Ok(()) => Outcome::Done(Box::new(summary)),
-                            Err(e) => Outcome::Failed(e.to_string()),
+                        match (written, failure) {
+                            (Ok(()), None) => Outcome::Done(Box::new(summary)),
+                            (_, Some(e)) | (Err(e), None) => Outcome::Failed(e.to_string()),
                         }
                     }
-                    Err(e) => Outcome::Failed(e.to_string()),
                 };
                 let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 bar.note(format!("sweep {k}/{}", cases.len()));

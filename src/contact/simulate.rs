@@ -51,8 +51,11 @@ pub struct RunOutput {
     pub frames: Option<Frames>,
     /// Probe displacements (steps × probes), m.
     pub probes: Vec<f64>,
-    /// Simulated time where the run was cut short (interrupt), if it was.
+    /// Simulated time of the last finished step when the run was cut short (interrupt, or the
+    /// numerical failure in `stopped_by`), if it was.
     pub cut_short_at_s: Option<f64>,
+    /// The error that stopped the run early, if one did (the records before it are valid).
+    pub stopped_by: Option<String>,
     pub newton_total: usize,
     pub newton_max: usize,
     pub newton_worst_residual_n: f64,
@@ -367,7 +370,16 @@ impl Simulation {
 
     /// Step the run. `interrupt` is polled every 256 steps; `progress(t)` is called about a
     /// hundred times.
-    pub fn run(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> Result<RunOutput, Error> {
+    pub fn run(&self, interrupt: Option<&AtomicBool>, progress: impl FnMut(f64)) -> Result<RunOutput, Error> {
+        match self.run_partial(interrupt, progress) {
+            (_, Some(e)) => Err(e),
+            (out, None) => Ok(out),
+        }
+    }
+
+    /// Step the run, keeping what was finished when a step fails: the output up to the last
+    /// good step (with `cut_short_at_s` and `stopped_by` set) and the error that stopped it.
+    pub fn run_partial(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> (RunOutput, Option<Error>) {
         let start = std::time::Instant::now();
         let sc = &self.scenario;
         let nc = self.points.len();
@@ -388,6 +400,7 @@ impl Simulation {
         let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
         let (mut ntot, mut nmax, mut worst) = (0usize, 0usize, 0.0f64);
         let mut cut = None;
+        let mut failure: Option<Error> = None;
         let report_every = (self.n_steps / 100).max(1);
         let hub = self.statics.hub_height_m;
         // Green path: the history of ΔF = F − F_s, convolved with the patch's Green's functions.
@@ -425,10 +438,13 @@ impl Simulation {
             f.copy_from_slice(&f_prev);
             let st = newton.solve(&self.law, &g, &h0, &mut f);
             if !st.converged {
-                if !st.residual_n.is_finite() {
-                    return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "contact force" }.into());
-                }
-                return Err(ContactError::NoConvergence { t_s: t, step: n, iterations: st.iterations, residual_n: st.residual_n }.into());
+                failure = Some(if !st.residual_n.is_finite() {
+                    ContactError::NonFinite { t_s: t, step: n, quantity: "contact force" }.into()
+                } else {
+                    ContactError::NoConvergence { t_s: t, step: n, iterations: st.iterations, residual_n: st.residual_n }.into()
+                });
+                cut = Some(t - self.dt_s);
+                break;
             }
             ntot += st.iterations;
             nmax = nmax.max(st.iterations);
@@ -457,7 +473,9 @@ impl Simulation {
             let mi = e1_to_iso8855([w[3], w[4], w[5]]);
             let wrench = [fi[0], fi[1], fi[2], mi[0], mi[1], mi[2]];
             if wrench.iter().any(|x| !x.is_finite()) {
-                return Err(ContactError::NonFinite { t_s: t, step: n, quantity: "hub wrench (modal state)" }.into());
+                failure = Some(ContactError::NonFinite { t_s: t, step: n, quantity: "hub wrench (modal state)" }.into());
+                cut = Some(t - self.dt_s);
+                break;
             }
             let (mut first, mut last, mut active) = (usize::MAX, 0, 0);
             for (i, fi) in f.iter().enumerate() {
@@ -497,17 +515,20 @@ impl Simulation {
                 progress(t);
             }
         }
-        Ok(RunOutput {
+        let stopped_by = failure.as_ref().map(|e| e.to_string());
+        let out = RunOutput {
             records,
             forces,
             frames,
             probes,
             cut_short_at_s: cut,
+            stopped_by,
             newton_total: ntot,
             newton_max: nmax,
             newton_worst_residual_n: worst,
             wall_s: start.elapsed().as_secs_f64(),
-        })
+        };
+        (out, failure)
     }
 }
 

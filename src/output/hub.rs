@@ -99,6 +99,8 @@ pub struct Summary {
     pub wall_time_s: f64,
     pub real_time_factor: f64,
     pub cut_short_at_s: Option<f64>,
+    /// The error that stopped the run early, if one did.
+    pub stopped_by: Option<String>,
     pub warnings: Vec<String>,
 }
 
@@ -150,6 +152,7 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         wall_time_s: out.wall_s,
         real_time_factor: if out.wall_s > 0.0 { simulated / out.wall_s } else { f64::INFINITY },
         cut_short_at_s: out.cut_short_at_s,
+        stopped_by: out.stopped_by.clone(),
         warnings: sim.warnings.clone(),
     }
 }

@@ -241,6 +241,9 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
     put("simulated_s", format!("{simulated_s}"));
     put("steps", format!("{}", out.records.len()));
     put("cut_short", format!("{}", out.cut_short_at_s.is_some()));
+    if let Some(msg) = &out.stopped_by {
+        put("stopped_by", msg.clone());
+    }
     if let Some(t) = out.cut_short_at_s {
         put("cut_short_at_s", format!("{t}"));
     }
