@@ -492,3 +492,35 @@ fn a_run_that_fails_mid_way_keeps_every_finished_step_and_names_the_time() {
     assert!(out.records.iter().all(|r| r.wrench.iter().all(|v| v.is_finite())));
     assert!(s.run(None, |_| {}).is_err(), "run() reports the same failure as an error");
 }
+
+#[test]
+fn the_same_scenario_gives_bit_identical_csv_and_mcap_on_one_thread_or_many() {
+    let dir = TempDir::new("determinism");
+    let mut outs = Vec::new();
+    for (k, threads) in ["1", "4"].iter().enumerate() {
+        let o = format!("o{k}");
+        let mcap = format!("{o}/run.mcap");
+        let out = util::rolltyre()
+            .args(["simulate", "--set", "duration_s=0.05", "--set", "output.plots=false", "--mcap", &mcap, "-o", &o])
+            .current_dir(dir.path())
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        outs.push(o);
+    }
+    for f in ["hub.csv", "run.mcap", "scenario.toml"] {
+        let a = std::fs::read(dir.join(&outs[0]).join(f)).unwrap();
+        let b = std::fs::read(dir.join(&outs[1]).join(f)).unwrap();
+        assert!(a == b, "{f} differs between 1 and 4 threads ({} vs {} bytes)", a.len(), b.len());
+    }
+    // The summaries differ only in the wall-clock figures.
+    let strip = |k: usize| {
+        let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(dir.join(&outs[k]).join("summary.json")).unwrap()).unwrap();
+        let m = v.as_object_mut().unwrap();
+        m.remove("wall_time_s");
+        m.remove("real_time_factor");
+        v
+    };
+    assert_eq!(strip(0), strip(1));
+}
