@@ -22,6 +22,15 @@ pub trait History {
     fn push(&mut self, df: &[f64]);
 }
 
+/// `out += h ΔF` for one lag's Nc × Nc block `h` (row-major).
+#[inline]
+fn add_lag(out: &mut [f64], h: &[f64], df: &[f64]) {
+    let nc = df.len();
+    for (a, o) in out.iter_mut().enumerate().take(nc) {
+        *o += h[a * nc..(a + 1) * nc].iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
+    }
+}
+
 /// `Σ_{j≥1} h_j ΔF_{n−j}` summed directly over a ring of the last L−1 force vectors.
 pub struct DirectHistory {
     nc: usize,
@@ -50,10 +59,7 @@ impl History for DirectHistory {
             if df.iter().all(|v| *v == 0.0) {
                 continue;
             }
-            let blk = &self.h[j * nc * nc..(j + 1) * nc * nc];
-            for (a, o) in out.iter_mut().enumerate().take(nc) {
-                *o += blk[a * nc..(a + 1) * nc].iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
-            }
+            add_lag(out, &self.h[j * nc * nc..(j + 1) * nc * nc], df);
         }
     }
 
@@ -203,10 +209,7 @@ impl History for PartitionedHistory {
             if df.iter().all(|v| *v == 0.0) {
                 continue;
             }
-            let blk = &self.head_h[(j - 1) * nc * nc..j * nc * nc];
-            for (a, o) in out.iter_mut().enumerate().take(nc) {
-                *o += blk[a * nc..(a + 1) * nc].iter().zip(df).map(|(h, f)| h * f).sum::<f64>();
-            }
+            add_lag(out, &self.head_h[(j - 1) * nc * nc..j * nc * nc], df);
         }
     }
 

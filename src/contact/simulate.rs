@@ -405,6 +405,7 @@ impl Simulation {
         let hub = self.statics.hub_height_m;
         // Green path: the history of ΔF = F − F_s, convolved with the patch's Green's functions.
         let mut history = self.green.as_ref().map(|(g, _)| history_for(g));
+        let mut df = vec![0.0; nc];
         let h0 = match &self.green {
             Some((g, _)) => g.h0(),
             None => self.foh.h0.clone(),
@@ -451,9 +452,9 @@ impl Simulation {
             worst = worst.max(st.residual_n);
             if let Some(h) = history.as_mut() {
                 for i in 0..nc {
-                    g[i] = f[i] - self.statics.forces_n[i];
+                    df[i] = f[i] - self.statics.forces_n[i];
                 }
-                h.push(&g);
+                h.push(&df);
             }
             // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
             let mut w = [0.0; 6];
