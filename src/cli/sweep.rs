@@ -278,7 +278,7 @@ fn plot_sweep(dir: &Path, cases: &[Case], outcomes: &[Outcome]) -> Result<(), Er
             x1 = x1.max(x);
             y1 = y1.max(y);
         }
-        series.push(Series { label: format!("{r} (line)"), color: palette[k % palette.len()], points: pts.clone(), line: true });
+        series.push(Series { label: r.to_string(), color: palette[k % palette.len()], points: pts.clone(), line: true });
         series.push(Series { label: String::new(), color: palette[k % palette.len()], points: pts, line: false });
     }
     if !x0.is_finite() {
@@ -287,9 +287,6 @@ fn plot_sweep(dir: &Path, cases: &[Case], outcomes: &[Outcome]) -> Result<(), Er
     if x1 <= x0 {
         x1 = x0 + 1.0;
         x0 -= 1.0;
-    }
-    for s in series.iter_mut() {
-        s.label = s.label.trim_end_matches(" (line)").to_string();
     }
     let pad = 0.05 * (x1 - x0);
     xy_plot(
