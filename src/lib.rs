@@ -47,6 +47,8 @@ pub mod contact;
 pub mod error;
 pub mod frequency;
 pub mod fsutil;
+pub mod fuzz;
+pub mod input;
 pub mod linalg;
 pub mod modal_base;
 pub mod output;

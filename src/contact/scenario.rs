@@ -270,7 +270,24 @@ impl Scenario {
         }
         apply_overrides(&mut table, sets)?;
         let final_text = toml::to_string(&table).unwrap_or_default();
-        let mut sc: Scenario = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| err(e.message().trim().to_string()))?;
+        let mut sc: Scenario = match toml::Value::Table(table).try_into() {
+            Ok(sc) => sc,
+            Err(e) => {
+                let e: toml::de::Error = e;
+                let msg = e.message().trim().to_string();
+                // The merged table has no positions; when the user's own text raises the same
+                // complaint, its span gives the line.
+                let line = toml::from_str::<Scenario>(text)
+                    .err()
+                    .filter(|d| d.message().trim() == msg)
+                    .and_then(|d| d.span())
+                    .map(|s| line_of(text, s.start));
+                return Err(err(match line {
+                    Some(l) => format!("line {l}: {msg}"),
+                    None => msg,
+                }));
+            }
+        };
         sc.base_dir = base_dir.to_path_buf();
         sc.source = source.to_path_buf();
         sc.text = final_text;
@@ -285,11 +302,8 @@ impl Scenario {
 
     /// Read a scenario file.
     pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
-        let bytes = std::fs::read(path).map_err(|e| ContactError::Scenario { path: path.to_path_buf(), message: e.to_string() })?;
-        let text = String::from_utf8(bytes).map_err(|e| ContactError::Scenario {
-            path: path.to_path_buf(),
-            message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
-        })?;
+        let text = crate::input::read_text(path, crate::input::MAX_TOML_BYTES)
+            .map_err(|e| ContactError::Scenario { path: path.to_path_buf(), message: e.to_string() })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scenario::from_toml(&text, path, &dir, sets)
     }

@@ -102,7 +102,10 @@ pub fn save(base: &ModalBase, path: &Path) -> Result<(), ModalBaseError> {
 
 /// Read and validate a modal base.
 pub fn load(path: &Path) -> Result<ModalBase, ModalBaseError> {
-    let bytes = std::fs::read(path).map_err(|source| ModalBaseError::Io { path: path.to_path_buf(), source })?;
+    let bytes = crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| match e {
+        crate::input::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
+        other => ModalBaseError::Format { path: path.to_path_buf(), message: other.to_string() },
+    })?;
     from_bytes(&bytes, path)
 }
 

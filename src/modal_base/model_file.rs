@@ -70,15 +70,44 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// Load a TOML model file.
 pub fn load_model_file(path: &Path) -> Result<ModalBase, ModalBaseError> {
-    let text = std::fs::read(path).map_err(|source| ModalBaseError::Io { path: path.to_path_buf(), source })?;
-    let text = String::from_utf8(text).map_err(|e| ModalBaseError::ModelFile {
-        path: path.to_path_buf(),
-        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    let text = crate::input::read_text(path, crate::input::MAX_TOML_BYTES).map_err(|e| match e {
+        crate::input::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
+        other => ModalBaseError::ModelFile { path: path.to_path_buf(), message: other.to_string() },
     })?;
-    let file: ModelFile = toml::from_str(&text).map_err(|e| ModalBaseError::ModelFile {
+    parse_model_file(path, &text)?.build()
+}
+
+/// A checked model file, not yet built (building a ring means an eigen-solve).
+#[derive(Debug, Clone)]
+pub struct ModelSpec {
+    pub name: String,
+    pub damping: Damping,
+    pub ring: RingSpec,
+}
+
+/// The ring a model file asks for.
+#[derive(Debug, Clone)]
+pub enum RingSpec {
+    Fe(RingFeParams),
+    Analytic(RingAnalyticParams),
+}
+
+impl ModelSpec {
+    /// Build the modal base.
+    pub fn build(&self) -> Result<ModalBase, ModalBaseError> {
+        match &self.ring {
+            RingSpec::Fe(p) => ring_fe::build(&self.name, p, self.damping.clone()),
+            RingSpec::Analytic(p) => ring_analytic::build(&self.name, p, self.damping.clone()),
+        }
+    }
+}
+
+/// Parse and check the text of a TOML model file; errors name `path` and the line or field.
+pub fn parse_model_file(path: &Path, text: &str) -> Result<ModelSpec, ModalBaseError> {
+    let file: ModelFile = toml::from_str(text).map_err(|e| ModalBaseError::ModelFile {
         path: path.to_path_buf(),
         message: match e.span() {
-            Some(s) => format!("line {}: {}", line_of(&text, s.start), e.message().trim()),
+            Some(s) => format!("line {}: {}", line_of(text, s.start), e.message().trim()),
             None => e.message().trim().to_string(),
         },
     })?;
@@ -102,23 +131,26 @@ pub fn load_model_file(path: &Path) -> Result<ModalBase, ModalBaseError> {
         field: format!("ring.{field}"),
         message,
     };
-    match file.source.as_str() {
+    let ring = match file.source.as_str() {
         "ring-fe" => {
             let p: RingFeParams = toml::Value::Table(table).try_into().map_err(field_err)?;
             p.check().map_err(check_err)?;
-            ring_fe::build(&name, &p, damping)
+            RingSpec::Fe(p)
         }
         "ring-analytic" => {
             let p: RingAnalyticParams = toml::Value::Table(table).try_into().map_err(field_err)?;
             p.check().map_err(check_err)?;
-            ring_analytic::build(&name, &p, damping)
+            RingSpec::Analytic(p)
         }
-        other => Err(ModalBaseError::ModelField {
-            path: path.to_path_buf(),
-            field: "source".into(),
-            message: format!("unknown source '{other}': expected ring-fe or ring-analytic"),
-        }),
-    }
+        other => {
+            return Err(ModalBaseError::ModelField {
+                path: path.to_path_buf(),
+                field: "source".into(),
+                message: format!("unknown source '{other}': expected ring-fe or ring-analytic"),
+            })
+        }
+    };
+    Ok(ModelSpec { name, damping, ring })
 }
 
 fn check_damping(d: &Damping) -> Result<(), (String, String)> {

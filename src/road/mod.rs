@@ -83,47 +83,89 @@ impl RoadError {
 
 /// Read a road file, choosing the reader by extension (see the module docs).
 pub fn load_road(path: &Path) -> Result<Road, RoadError> {
+    match road_format(path)? {
+        Format::Crg => crg::read_crg(path, &read_bytes(path)?),
+        Format::RoadToml => parse_road(path, read_text_max(path, crate::input::MAX_TOML_BYTES)?.as_bytes()),
+        _ => parse_road(path, read_text(path)?.as_bytes()),
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Format {
+    RoadToml,
+    Csv,
+    TwoColumn,
+    Erd,
+    Crg,
+}
+
+fn road_format(path: &Path) -> Result<Format, RoadError> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if name.ends_with(".road.toml") {
-        let text = read_text(path)?;
-        let spec = parse_road_toml(path, &text)?;
-        return compose_road(&spec).map_err(|e| match e {
-            RoadError::Invalid(m) => RoadError::file(path, m),
-            other => other,
-        });
+        return Ok(Format::RoadToml);
     }
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    match ext.as_str() {
-        "csv" => csv::read_csv(path, &read_text(path)?),
-        "txt" | "dat" | "prn" => text::read_two_column(path, &read_text(path)?),
-        "erd" => erd::read_erd(path, &read_text(path)?),
-        "crg" => crg::read_crg(path, &read_bytes(path)?),
-        _ => Err(RoadError::file(
-            path,
-            format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg or .road.toml)"),
-        )),
+    Ok(match ext.as_str() {
+        "csv" => Format::Csv,
+        "txt" | "dat" | "prn" => Format::TwoColumn,
+        "erd" => Format::Erd,
+        "crg" => Format::Crg,
+        _ => {
+            return Err(RoadError::file(
+                path,
+                format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg or .road.toml)"),
+            ))
+        }
+    })
+}
+
+/// Parse a road file's bytes, the reader chosen by `path`'s extension as in [`load_road`]
+/// (text formats get the same UTF-8 and line-length checks). `path` only names the file in
+/// errors and resolves relative paths of a `.road.toml`.
+pub fn parse_road(path: &Path, bytes: &[u8]) -> Result<Road, RoadError> {
+    let text = || crate::input::text_from_bytes(bytes).map_err(|e| limit_error(path, e));
+    match road_format(path)? {
+        Format::RoadToml => {
+            let spec = parse_road_toml(path, text()?)?;
+            compose_road(&spec).map_err(|e| match e {
+                RoadError::Invalid(m) => RoadError::file(path, m),
+                other => other,
+            })
+        }
+        Format::Csv => csv::read_csv(path, text()?),
+        Format::TwoColumn => text::read_two_column(path, text()?),
+        Format::Erd => erd::read_erd(path, text()?),
+        Format::Crg => {
+            if bytes.is_empty() {
+                return Err(RoadError::file(path, "empty file"));
+            }
+            crg::read_crg(path, bytes)
+        }
+    }
+}
+
+fn limit_error(path: &Path, e: crate::input::LimitError) -> RoadError {
+    use crate::input::LimitError as L;
+    match e {
+        L::Io(source) => RoadError::Io { path: path.to_path_buf(), source },
+        L::NotUtf8 { offset, line } => RoadError::byte(path, offset, format!("(line {line}) not valid UTF-8 text")),
+        L::LongLine { line, max } => RoadError::line(path, line, format!("line longer than {max} bytes (not a road file?)")),
+        other => RoadError::file(path, other.to_string()),
     }
 }
 
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, RoadError> {
-    let bytes = std::fs::read(path).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })?;
-    if bytes.is_empty() {
-        return Err(RoadError::file(path, "empty file"));
-    }
-    Ok(bytes)
+    crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
 }
 
-/// The file as UTF-8 text; invalid UTF-8 is reported with its byte offset and line.
+/// The file as UTF-8 text; invalid UTF-8 is reported with its byte offset and line, a line
+/// longer than [`crate::input::MAX_LINE_BYTES`] with its line, before the rest is read.
 pub(crate) fn read_text(path: &Path) -> Result<String, RoadError> {
-    let bytes = read_bytes(path)?;
-    match String::from_utf8(bytes) {
-        Ok(s) => Ok(s),
-        Err(e) => {
-            let at = e.utf8_error().valid_up_to();
-            let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
-            Err(RoadError::byte(path, at as u64, format!("(line {line}) not valid UTF-8 text")))
-        }
-    }
+    read_text_max(path, crate::input::MAX_DATA_FILE_BYTES)
+}
+
+fn read_text_max(path: &Path, max: u64) -> Result<String, RoadError> {
+    crate::input::read_text(path, max).map_err(|e| limit_error(path, e))
 }
 
 /// Build a 2D profile from (s, h) rows read from `path`; `lines[k]` is the file line of row

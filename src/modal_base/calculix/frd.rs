@@ -54,9 +54,7 @@ fn field(path: &Path, line_no: usize, s: &str, what: &str) -> Result<f64, Calcul
 
 /// Read a `.frd` file, keeping the result blocks named in `keep` (e.g. DISP, FORC).
 pub fn read_frd(path: &Path, keep: &[&str]) -> Result<Frd, CalculixError> {
-    let bytes = std::fs::read(path).map_err(|source| CalculixError::Io { path: path.to_path_buf(), source })?;
-    let text = String::from_utf8_lossy(&bytes);
-    parse_frd(&text, path, keep)
+    parse_frd(&super::matrices::read_text(path)?, path, keep)
 }
 
 /// Parse `.frd` text (see [`read_frd`]).
@@ -172,8 +170,7 @@ pub struct DatFile {
 
 /// Read a `.dat` file.
 pub fn read_dat(path: &Path) -> Result<DatFile, CalculixError> {
-    let bytes = std::fs::read(path).map_err(|source| CalculixError::Io { path: path.to_path_buf(), source })?;
-    parse_dat(&String::from_utf8_lossy(&bytes), path)
+    parse_dat(&super::matrices::read_text(path)?, path)
 }
 
 /// Parse `.dat` text (see [`read_dat`]).

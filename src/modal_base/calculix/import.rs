@@ -53,7 +53,7 @@ fn imp(job: &Path, m: impl Into<String>) -> CalculixError {
 pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalBaseError> {
     let t0 = std::time::Instant::now();
     let info_path = with_suffix(stem, ".revolve.json");
-    let info_text = std::fs::read_to_string(&info_path).map_err(|source| CalculixError::Io { path: info_path.clone(), source })?;
+    let info_text = super::matrices::read_text(&info_path)?;
     let info: RevolveInfo = serde_json::from_str(&info_text).map_err(|e| CalculixError::Parse {
         path: info_path.clone(),
         line: e.line(),

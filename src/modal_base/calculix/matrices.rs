@@ -20,14 +20,28 @@ fn perr(path: &Path, line: usize, message: impl Into<String>) -> CalculixError {
     CalculixError::Parse { path: path.to_path_buf(), line, message: message.into() }
 }
 
-fn read_text(path: &Path) -> Result<String, CalculixError> {
-    let b = std::fs::read(path).map_err(|source| CalculixError::Io { path: path.to_path_buf(), source })?;
-    String::from_utf8(b).map_err(|e| CalculixError::File { path: path.to_path_buf(), message: format!("not text (byte {})", e.utf8_error().valid_up_to()) })
+/// A CalculiX text output within the input limits (line length, UTF-8), errors naming the line.
+pub(crate) fn read_text(path: &Path) -> Result<String, CalculixError> {
+    crate::input::read_text(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
+}
+
+pub(crate) fn limit_error(path: &Path, e: crate::input::LimitError) -> CalculixError {
+    match e {
+        crate::input::LimitError::Io(source) => CalculixError::Io { path: path.to_path_buf(), source },
+        other => match other.line() {
+            Some(line) => perr(path, line, other.to_string()),
+            None => CalculixError::File { path: path.to_path_buf(), message: other.to_string() },
+        },
+    }
 }
 
 /// Read a `.dof` file: `(node, direction 1..=3)` per equation.
 pub fn read_dof(path: &Path) -> Result<Vec<(usize, u8)>, CalculixError> {
-    let text = read_text(path)?;
+    parse_dof(&read_text(path)?, path)
+}
+
+/// Parse `.dof` text (see [`read_dof`]).
+pub fn parse_dof(text: &str, path: &Path) -> Result<Vec<(usize, u8)>, CalculixError> {
     let mut out = Vec::new();
     for (li, line) in text.lines().enumerate() {
         let t = line.trim();
@@ -50,7 +64,11 @@ pub fn read_dof(path: &Path) -> Result<Vec<(usize, u8)>, CalculixError> {
 
 /// Read a `.mas` / `.sti` upper triangle into a full symmetric CSR matrix of size `n`.
 pub fn read_upper_triangle(path: &Path, n: usize) -> Result<CsrMatrix, CalculixError> {
-    let text = read_text(path)?;
+    parse_upper_triangle(&read_text(path)?, path, n)
+}
+
+/// Parse `.mas` / `.sti` text (see [`read_upper_triangle`]).
+pub fn parse_upper_triangle(text: &str, path: &Path, n: usize) -> Result<CsrMatrix, CalculixError> {
     let mut t: Vec<(usize, usize, f64)> = Vec::new();
     for (li, line) in text.lines().enumerate() {
         let mut it = line.split_whitespace();
@@ -97,7 +115,12 @@ pub struct EigFile {
 /// Read a `.eig` file for a model of `n_nodes` nodes (all nodes, as in the `.frd`) and `neq`
 /// equations.
 pub fn read_eig(path: &Path, n_nodes: usize, neq: usize) -> Result<EigFile, CalculixError> {
-    let b = std::fs::read(path).map_err(|source| CalculixError::Io { path: path.to_path_buf(), source })?;
+    let b = crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))?;
+    parse_eig(&b, path, n_nodes, neq)
+}
+
+/// Parse the bytes of a `.eig` file (see [`read_eig`]).
+pub fn parse_eig(b: &[u8], path: &Path, n_nodes: usize, neq: usize) -> Result<EigFile, CalculixError> {
     let bad = |m: String| CalculixError::File { path: path.to_path_buf(), message: m };
     let int_at = |off: usize| -> Result<i32, CalculixError> {
         b.get(off..off + 4).map(|s| i32::from_ne_bytes(s.try_into().unwrap())).ok_or_else(|| bad(format!("truncated at byte {off}")))
