@@ -27,6 +27,9 @@ pub enum Error {
 impl Error {
     /// The process exit code for this error.
     pub fn exit_code(&self) -> u8 {
+        if self.is_existing_output() {
+            return 2; // the user's choice of output, not a failure of the run
+        }
         match self {
             Error::Rotation(e) if e.is_numerical() => 1,
             Error::ModalBase(e) if e.is_numerical() => 1,
@@ -35,5 +38,17 @@ impl Error {
             Error::Output(crate::output::OutputError::Io { .. }) => 1,
             _ => 2,
         }
+    }
+
+    /// True when the cause is an output that exists and may not be overwritten.
+    fn is_existing_output(&self) -> bool {
+        let mut e: Option<&(dyn std::error::Error + 'static)> = Some(self);
+        while let Some(cur) = e {
+            if cur.downcast_ref::<std::io::Error>().is_some_and(|io| io.kind() == std::io::ErrorKind::AlreadyExists) {
+                return true;
+            }
+            e = cur.source();
+        }
+        false
     }
 }

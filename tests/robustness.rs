@@ -202,3 +202,83 @@ fn oversized_scenario_is_refused_before_reading() {
     assert!(se.contains("more than this reader accepts"), "{se}");
     assert!(!d.join("out").exists(), "output directory created for a refused input");
 }
+
+/// No data lost: an existing output is never replaced without `--force` — the run refuses
+/// before it starts (exit 2, one line naming the file) and the old file is untouched.
+#[test]
+fn existing_outputs_are_not_overwritten_without_force() {
+    let d = TempDir::new("robust-force");
+    let args = ["simulate", "--set", "duration_s=0.005", "--set", "output.plots=false", "-o", "out"];
+    let (code, _, se) = util::run(&args, d.path());
+    assert_eq!(code, 0, "{se}");
+    let hub = d.join("out/hub.csv");
+    let first = std::fs::read(&hub).unwrap();
+    let (code, _, se) = util::run(&[&args[..], &["--set", "speed_kmh=30"]].concat(), d.path());
+    assert_eq!(code, 2, "second run over the same outputs: exit {code}: {se}");
+    assert_one_line_naming(se.trim(), "out/", "existing output");
+    assert!(se.contains("--force"), "the message does not say how to overwrite: {se}");
+    assert_eq!(std::fs::read(&hub).unwrap(), first, "hub.csv changed although the run was refused");
+    let (code, _, se) = util::run(&[&args[..], &["--set", "speed_kmh=30", "--force"]].concat(), d.path());
+    assert_eq!(code, 0, "{se}");
+    assert_ne!(std::fs::read(&hub).unwrap(), first, "--force did not replace hub.csv");
+    // the same rule for a single-file output
+    let gen = ["road", "generate", "--iso8608", "C", "--length-m", "5", "--spacing-m", "0.01", "--seed", "1", "-o", "c.csv"];
+    assert_eq!(util::run(&gen, d.path()).0, 0);
+    let (code, _, se) = util::run(&gen, d.path());
+    assert_eq!(code, 2, "{se}");
+    assert_one_line_naming(se.trim(), "c.csv", "existing road file");
+}
+
+/// SIGINT in the middle of a CSV-only run: exit 130, every CSV row complete and on the time
+/// grid, the summary says where the run was cut, no temporary files left behind.
+#[cfg(unix)]
+#[test]
+fn sigint_mid_run_leaves_complete_csv_rows_and_a_summary_that_says_where() {
+    use std::process::Stdio;
+    let d = TempDir::new("robust-sigint");
+    let duration_s = 3.0;
+    let mut child = util::rolltyre()
+        .args(["simulate", "--set", &format!("duration_s={duration_s}"), "--set", "speed_kmh=40", "--set", "output.plots=false", "-o", "out"])
+        .current_dir(d.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !d.join("out").exists() {
+        assert!(t0.elapsed().as_secs() < 120, "simulate never started");
+        if let Some(s) = child.try_wait().unwrap() {
+            panic!("simulate ended before it started: {s}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    // SAFETY: kill(2) on our own child's pid.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
+    let out = child.wait_with_output().unwrap();
+    let se = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
+    let text = std::fs::read_to_string(d.join("out/hub.csv")).unwrap();
+    let mut lines = text.lines();
+    let ncol = lines.next().unwrap().split(',').count();
+    let dt = 1.0 / 20000.0;
+    let mut last_t = None;
+    let mut rows = 0;
+    for (i, l) in lines.enumerate() {
+        let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap_or_else(|_| panic!("row {}: '{x}' is not a number: {l}", i + 2))).collect();
+        assert_eq!(f.len(), ncol, "row {} has {} fields, the header {ncol}", i + 2, f.len());
+        // record n is the state after step n (t = n·dt, n from 1)
+        let want = (i + 1) as f64 * dt;
+        assert!((f[0] - want).abs() < 1e-9, "row {}: t = {} s, expected {want} s", i + 2, f[0]);
+        last_t = Some(f[0]);
+        rows += 1;
+    }
+    assert!(text.ends_with('\n'), "the last row is incomplete");
+    assert!(rows > 1 && (rows as f64) < duration_s / dt, "{rows} rows: the run was not cut mid-way");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
+    let cut = summary["cut_short_at_s"].as_f64().expect("summary.json has no cut_short_at_s");
+    assert!((cut - last_t.unwrap()).abs() < 1e-9, "summary says cut at {cut} s, the CSV ends at {} s", last_t.unwrap());
+    assert_eq!(summary["steps"].as_u64(), Some(rows as u64), "summary steps vs CSV rows");
+    let leftovers: Vec<_> = std::fs::read_dir(d.join("out")).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with('.')).collect();
+    assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+}

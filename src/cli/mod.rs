@@ -28,9 +28,13 @@ pub use common::{parse_range, resolve_model};
     about,
     long_about = None,
     propagate_version = true,
-    after_help = "Examples:\n  rolltyre modes ring-fe-foundation\n  rolltyre campbell ring-fe-foundation --speed-kmh 0:200:21 --plot campbell.png\n  rolltyre campbell ring-fe --damping none --formulation paper\n\nExit codes: 0 ok, 1 computation failed, 2 bad input."
+    after_help = "Examples:\n  rolltyre modes ring-fe-foundation\n  rolltyre campbell ring-fe-foundation --speed-kmh 0:200:21 --plot campbell.png\n  rolltyre campbell ring-fe --damping none --formulation paper\n\nExit codes: 0 ok, 1 computation failed, 2 bad input (or an existing output without --force), 130 interrupted."
 )]
 pub struct Cli {
+    /// Overwrite existing output files (without it, a command that would replace an
+    /// existing output refuses before it starts, exit code 2).
+    #[arg(long, global = true)]
+    pub force: bool,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -81,6 +85,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    crate::fsutil::set_no_clobber(!cli.force);
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

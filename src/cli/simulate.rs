@@ -89,6 +89,9 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
     }
+    let mut planned = planned_outputs(&sim, &a.output, npz);
+    planned.extend(mcap_path.clone());
+    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
@@ -125,6 +128,25 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         std::process::exit(130);
     }
     Ok(())
+}
+
+/// Every file [`write_outputs`] writes into `dir` for this run.
+pub(super) fn planned_outputs(sim: &Simulation, dir: &Path, npz: bool) -> Vec<PathBuf> {
+    let sc = &sim.scenario;
+    let mut names = vec!["scenario.toml", "summary.json"];
+    if sc.output.csv {
+        names.push("hub.csv");
+    }
+    if !sim.probe_labels.is_empty() {
+        names.push("probes.csv");
+    }
+    if npz {
+        names.push("response.npz");
+    }
+    if sc.output.plots {
+        names.extend(crate::output::hub::PLOT_FILES);
+    }
+    names.into_iter().map(|n| dir.join(n)).collect()
 }
 
 pub(super) fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {

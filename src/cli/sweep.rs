@@ -124,6 +124,15 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             eprintln!("rolltyre: warning: {}: {w}", c.name);
         }
     }
+    // Nothing is overwritten without --force: the tables and every run's files.
+    let mut planned: Vec<PathBuf> = ["sweep.csv", "sweep.json", "sweep.png"].iter().map(|n| a.output.join(n)).collect();
+    for (c, sim) in cases.iter().zip(&sims) {
+        let dir = a.output.join(&c.name);
+        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+        planned.extend(super::simulate::planned_outputs(sim, &dir, npz));
+        planned.extend(c.scenario.output.mcap.path_in(&dir));
+    }
+    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let total: f64 = sims.iter().map(|s| s.n_steps as f64 * s.dt_s).sum();

@@ -175,6 +175,9 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64) -> Vec<(f64, f64)> {
     spec.iter().enumerate().map(|(k, c)| (k as f64 * fs / n as f64, 2.0 * c.norm() / wsum)).collect()
 }
 
+/// The plots [`plot_hub`] writes: hub force against time, and its spectrum.
+pub const PLOT_FILES: [&str; 2] = ["hub_force.png", "hub_spectrum.png"];
+
 /// Hub-force time series and spectrum plots.
 pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
     if records.len() < 2 {
@@ -189,7 +192,7 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Resu
     let (lo, hi) = all.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
     let pad = 0.05 * (hi - lo).max(1.0);
     xy_plot(
-        &dir.join("hub_force.png"),
+        &dir.join(PLOT_FILES[0]),
         &format!("Hub force (tyre on hub, ISO 8855): {title}"),
         "time (s)",
         "force (N)",
@@ -208,7 +211,7 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Resu
     let pts: Vec<(f64, f64)> = spec.into_iter().filter(|p| p.0 > 0.0 && p.0 <= fmax).map(|(f, a)| (f, 20.0 * (a.max(1e-9)).log10())).collect();
     let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
     xy_plot(
-        &dir.join("hub_spectrum.png"),
+        &dir.join(PLOT_FILES[1]),
         &format!("Vertical hub force spectrum: {title}"),
         "frequency (Hz)",
         "amplitude (dB re 1 N, Hann)",
