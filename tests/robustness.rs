@@ -282,3 +282,28 @@ fn sigint_mid_run_leaves_complete_csv_rows_and_a_summary_that_says_where() {
     let leftovers: Vec<_> = std::fs::read_dir(d.join("out")).unwrap().map(|e| e.unwrap().file_name()).filter(|n| n.to_string_lossy().starts_with('.')).collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
 }
+
+/// Numerical guard after the state update: a 0.4 m step is more than the tyre can take; the
+/// contact points' response passes their depth below the hub, and the run stops with an error
+/// naming the time, the step and the quantity (exit 1); the outputs hold every step before
+/// it and say where it stopped.
+#[test]
+fn diverging_state_stops_the_run_naming_time_step_and_quantity_and_keeps_the_steps_before() {
+    let d = TempDir::new("robust-diverge");
+    let road = r#"road={spacing_m=0.005, lead_in_m=1.0, section=[{kind="step", height_m=0.4}, {kind="flat", length_m=3.0}]}"#;
+    let (code, _, se) = util::run(
+        &["simulate", "--set", road, "--set", "speed_kmh=20", "--set", "duration_s=0.3", "--set", "output.plots=false", "-o", "out"],
+        d.path(),
+    );
+    assert_eq!(code, 1, "{se}");
+    let err = se.lines().find(|l| l.starts_with("rolltyre: error:")).unwrap_or_else(|| panic!("no error line: {se}"));
+    for want in ["t = ", "(step ", "contact-point displacement", "exceeds"] {
+        assert!(err.contains(want), "error line lacks '{want}': {err}");
+    }
+    let step: usize = err.split("(step ").nth(1).and_then(|r| r.split(')').next()).and_then(|n| n.parse().ok()).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"].as_u64(), Some(step as u64 - 1), "steps kept vs the failing step {step}");
+    assert!(summary["stopped_by"].as_str().is_some_and(|s| s.contains("contact-point displacement")), "{}", summary["stopped_by"]);
+    let rows = std::fs::read_to_string(d.join("out/hub.csv")).unwrap().lines().count() - 1;
+    assert_eq!(rows, step - 1, "hub.csv rows vs the failing step {step}");
+}

@@ -50,6 +50,8 @@ pub enum ContactError {
     NoConvergence { t_s: f64, step: usize, iterations: usize, residual_n: f64 },
     #[error("t = {t_s:.6} s (step {step}): non-finite {quantity}; the run stopped there")]
     NonFinite { t_s: f64, step: usize, quantity: &'static str },
+    #[error("t = {t_s:.6} s (step {step}): {quantity} {value:.3e} m at contact point {point} exceeds {limit:.3} m (the point's depth below the hub): the state is unphysical (diverging, or an obstacle taller than the tyre can take); the run stopped there")]
+    Diverged { t_s: f64, step: usize, quantity: &'static str, point: usize, value: f64, limit: f64 },
     #[error("{0}")]
     Numerical(String),
 }
@@ -57,6 +59,9 @@ pub enum ContactError {
 impl ContactError {
     /// True for numerical failures (exit code 1).
     pub fn is_numerical(&self) -> bool {
-        matches!(self, ContactError::NoConvergence { .. } | ContactError::NonFinite { .. } | ContactError::Numerical(_))
+        matches!(
+            self,
+            ContactError::NoConvergence { .. } | ContactError::NonFinite { .. } | ContactError::Diverged { .. } | ContactError::Numerical(_)
+        )
     }
 }

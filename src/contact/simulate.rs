@@ -425,6 +425,17 @@ impl Simulation {
             } else {
                 self.foh.response(&y, &mut r);
             }
+            // Guard after the state update: the contact points' dynamic response must stay
+            // finite and smaller than the tyre itself.
+            if let Some((i, v)) = r.iter().enumerate().find(|(i, v)| !(v.abs() < self.points.y_m[*i].abs())) {
+                failure = Some(if v.is_finite() {
+                    ContactError::Diverged { t_s: t, step: n, quantity: "contact-point displacement", point: i, value: *v, limit: self.points.y_m[i].abs() }
+                } else {
+                    ContactError::NonFinite { t_s: t, step: n, quantity: "contact-point displacement (modal state)" }
+                }.into());
+                cut = Some(t - self.dt_s);
+                break;
+            }
             let s_hub = self.s0_m + self.speed_m_per_s * t;
             for i in 0..nc {
                 let yr = self.road.footprint_height_m(
