@@ -4,7 +4,7 @@
 
 use crate::util::{self, TempDir};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 
 /// Default sample rate over the MCAP surface rate (20 kHz / 250 frames/s).
 const FRAME_STRIDE: usize = 80;
@@ -128,28 +128,9 @@ fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
     let (Some(py), Some(rr)) = (python(), rerun()) else { return };
     let d = TempDir::new("mcap-sigint");
     let duration_s = 2.0;
-    let mut child = util::rolltyre()
-        .args(["simulate", "--set", &format!("duration_s={duration_s}"), "--set", "output.plots=false", "-o", "out", "--mcap", "run.mcap"])
-        .current_dir(d.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The output directory is created just before the SIGINT handler is installed and the
-    // time loop starts; wait for it, then a little into the run.
-    let t0 = std::time::Instant::now();
-    while !d.join("out").exists() {
-        assert!(t0.elapsed().as_secs() < 120, "simulate never started");
-        if let Some(s) = child.try_wait().unwrap() {
-            panic!("simulate ended before it started: {s}");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    // SAFETY: kill(2) on our own child's pid.
-    let rc = unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) };
-    assert_eq!(rc, 0);
-    let out = child.wait_with_output().unwrap();
+    let dur = format!("duration_s={duration_s}");
+    let args = ["simulate", "--set", &dur, "--set", "output.plots=false", "-o", "out", "--mcap", "run.mcap"];
+    let out = util::interrupt_mid_run(&args, d.path(), &d.join("out"), std::time::Duration::from_millis(500));
     let se = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
     assert!(se.contains("interrupted at t ="), "{se}");

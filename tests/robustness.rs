@@ -234,28 +234,11 @@ fn existing_outputs_are_not_overwritten_without_force() {
 #[cfg(unix)]
 #[test]
 fn sigint_mid_run_leaves_complete_csv_rows_and_a_summary_that_says_where() {
-    use std::process::Stdio;
     let d = TempDir::new("robust-sigint");
     let duration_s = 3.0;
-    let mut child = util::rolltyre()
-        .args(["simulate", "--set", &format!("duration_s={duration_s}"), "--set", "speed_kmh=40", "--set", "output.plots=false", "-o", "out"])
-        .current_dir(d.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = std::time::Instant::now();
-    while !d.join("out").exists() {
-        assert!(t0.elapsed().as_secs() < 120, "simulate never started");
-        if let Some(s) = child.try_wait().unwrap() {
-            panic!("simulate ended before it started: {s}");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(400));
-    // SAFETY: kill(2) on our own child's pid.
-    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
-    let out = child.wait_with_output().unwrap();
+    let dur = format!("duration_s={duration_s}");
+    let args = ["simulate", "--set", &dur, "--set", "speed_kmh=40", "--set", "output.plots=false", "-o", "out"];
+    let out = util::interrupt_mid_run(&args, d.path(), &d.join("out"), std::time::Duration::from_millis(400));
     let se = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
     let text = std::fs::read_to_string(d.join("out/hub.csv")).unwrap();
