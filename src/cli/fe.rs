@@ -103,7 +103,11 @@ pub struct ResidualArgs {
     /// Contact window, degrees about straight down (as the scenario's window_deg).
     #[arg(long, default_value_t = 20.0)]
     pub window_deg: f64,
-    /// CG tolerance (relative residual).
+    /// Use Jacobi-preconditioned CG per column instead of the sparse Cholesky (slow; the
+    /// oracle).
+    #[arg(long)]
+    pub cg: bool,
+    /// CG tolerance (relative residual), with --cg.
     #[arg(long, default_value_t = 1e-10)]
     pub tol: f64,
     /// CG iteration limit per column.
@@ -147,7 +151,6 @@ pub fn run(c: FeCommand) -> Result<(), Error> {
 }
 
 fn residual(a: ResidualArgs) -> Result<(), Error> {
-    use crate::modal_base::DofKind;
     if !(a.window_deg.is_finite() && a.window_deg > 0.0 && a.window_deg < 90.0) {
         return Err(Error::Usage(format!("--window-deg {}: must lie in (0, 90)", a.window_deg)));
     }
@@ -156,15 +159,14 @@ fn residual(a: ResidualArgs) -> Result<(), Error> {
     }
     let base = super::common::resolve_model(&a.model)?;
     let pts = crate::contact::ContactPoints::window(&base, a.window_deg.to_radians())?;
-    let map = base.dof_map();
-    let rows: Vec<usize> = pts
-        .nodes
-        .iter()
-        .map(|&n| map[n][DofKind::Uy.code() as usize].ok_or_else(|| Error::Usage(format!("contact node {n} has no u_y DOF"))))
-        .collect::<Result<_, _>>()?;
-    let t0 = std::time::Instant::now();
-    let (res, full) = crate::modal_base::residual::residual_flexibility(&base, &rows, a.tol, a.max_iter)?;
-    let secs = t0.elapsed().as_secs_f64();
+    let rows: Vec<Vec<(usize, f64)>> = pts.dofs.iter().map(|&d| vec![d]).collect();
+    let solver = if a.cg {
+        crate::modal_base::residual::Solver::Cg { tol: a.tol, max_iter: a.max_iter }
+    } else {
+        crate::modal_base::residual::Solver::Cholesky
+    };
+    let r = crate::modal_base::residual::residual_flexibility(&base, &rows, solver)?;
+    let (res, full) = (&r.residual, &r.full);
     println!("node,x_m,z_m,full_compliance_m_per_n,modal_compliance_m_per_n,residual_fraction");
     let mut worst: f64 = 0.0;
     for (i, &n) in pts.nodes.iter().enumerate() {
@@ -174,12 +176,14 @@ fn residual(a: ResidualArgs) -> Result<(), Error> {
         println!("{n},{:.6},{:.6},{f:.6e},{:.6e},{:.4}", base.nodes[n][0], base.nodes[n][2], f - r, r / f);
     }
     eprintln!(
-        "{}: {} contact points, {} modes: the kept modes miss up to {:.1} % of the static point compliance (CG {:.1} s)",
+        "{}: {} contact points, {} modes: the kept modes miss up to {:.1} % of the static point compliance ({}: factorisation {:.2} s, columns {:.2} s)",
         base.name,
         rows.len(),
         base.n_modes(),
         100.0 * worst,
-        secs
+        if a.cg { "CG" } else { "sparse Cholesky" },
+        r.factor_s,
+        r.columns_s
     );
     Ok(())
 }

@@ -48,6 +48,10 @@ pub struct SimulateArgs {
     /// scenario's `output.mcap` names one in the output directory instead.
     #[arg(long, value_name = "PATH")]
     pub mcap: Option<PathBuf>,
+    /// Add the truncated modes' static compliance at the contact points (as
+    /// `--set contact.residual_flexibility=true`; needs a model with a stiffness matrix).
+    #[arg(long)]
+    pub residual_flexibility: bool,
 }
 
 #[derive(Debug, Args)]
@@ -75,6 +79,9 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         let list = a.probe.iter().map(|p| format!("\"{p}\"")).collect::<Vec<_>>().join(", ");
         sets.push(format!("output.probes=[{list}]"));
     }
+    if a.residual_flexibility {
+        sets.push("contact.residual_flexibility=true".into());
+    }
     let mut scenario = match &a.scenario {
         Some(p) => Scenario::load(p, &sets)?,
         None => Scenario::default_with(&sets)?,
@@ -88,6 +95,15 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     let sim = Simulation::prepare(scenario)?;
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
+    }
+    if let Some(r) = &sim.residual {
+        eprintln!(
+            "rolltyre: residual flexibility at {} points: the kept modes miss up to {:.1} % of a point's static compliance (Cholesky {:.2} s, columns {:.2} s)",
+            r.g.nrows(),
+            100.0 * r.worst_missing_fraction,
+            r.factor_s,
+            r.columns_s
+        );
     }
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();

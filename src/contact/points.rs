@@ -23,6 +23,9 @@ pub struct ContactPoints {
     pub lateral_rows: usize,
     /// `rows[(i, k)]`: vertical (+y) displacement of point i per unit modal coordinate k.
     pub rows: Mat<f64>,
+    /// The DOF row of point i's vertical displacement: (row of `phi`, weight), so that
+    /// `rows[(i, k)] = weight · phi[(row, k)]` (the selection `E` of the residual flexibility).
+    pub dofs: Vec<(usize, f64)>,
 }
 
 impl ContactPoints {
@@ -62,6 +65,7 @@ impl ContactPoints {
         let m = base.n_modes();
         let nc = sel.len();
         let mut rows = Mat::<f64>::zeros(nc, m);
+        let mut dofs = Vec::with_capacity(nc);
         for (i, &(_, node, ny)) in sel.iter().enumerate() {
             let (coef_row, coef) = if let Some(r) = map[node][DofKind::Uy.code() as usize] {
                 (r, 1.0)
@@ -77,6 +81,7 @@ impl ContactPoints {
             for k in 0..m {
                 rows[(i, k)] = coef * base.phi[(coef_row, k)];
             }
+            dofs.push((coef_row, coef));
         }
         let xs: Vec<f64> = sel.iter().map(|s| s.0).collect();
         let mut distinct_x = 1usize;
@@ -102,6 +107,7 @@ impl ContactPoints {
             spacing_m: spacing,
             lateral_rows,
             rows,
+            dofs,
         })
     }
 

@@ -1,6 +1,8 @@
 //! Static preload: the contact problem `u = H(0, Ω) F` with `H(0, Ω) = C K(Ω)⁻¹ Cᵀ`
 //! (centrifugal softening and the Ω D P₁ term included), for a target vertical load (the hub
 //! height found by a bracketed secant on the monotone total force) or a given hub height.
+//! With residual flexibility the truncated modes' static compliance `G_res` is added:
+//! `u = (C K(Ω)⁻¹ Cᵀ + G_res) F`.
 
 use super::newton::Newton;
 use super::{ContactError, PenaltyLaw};
@@ -22,19 +24,21 @@ pub struct StaticState {
     pub hub_height_m: f64,
     pub forces_n: Vec<f64>,
     pub total_n: f64,
-    /// Modal coordinates η = K⁻¹ Cᵀ F.
+    /// Modal coordinates η = K⁻¹ Cᵀ F (the kept modes' part of the deformation).
     pub eta: Vec<f64>,
-    /// Static compliance of the patch H(0, Ω), m/N.
+    /// Static compliance of the patch H(0, Ω) (+ G_res with residual flexibility), m/N.
     pub compliance: Mat<f64>,
     /// Evaluations of the contact problem used.
     pub evaluations: usize,
 }
 
 /// Solve the static contact problem. `ground[i] = y_road(s_i, z_i) − Y_i` (the gap to a hub
-/// at height 0), `k` the modal stiffness K(Ω) (m × m), `c` the patch rows (Nc × m).
+/// at height 0), `k` the modal stiffness K(Ω) (m × m), `c` the patch rows (Nc × m),
+/// `residual` the residual flexibility `G_res` of the patch (Nc × Nc), if used.
 pub fn solve_static(
     k: &Mat<f64>,
     c: &Mat<f64>,
+    residual: Option<&Mat<f64>>,
     ground: &[f64],
     law: &PenaltyLaw,
     target: Target,
@@ -43,7 +47,10 @@ pub fn solve_static(
     let nc = c.nrows();
     let kinv = k.partial_piv_lu().inverse();
     let kinv_ct = &kinv * c.transpose();
-    let hs = c * &kinv_ct;
+    let mut hs = c * &kinv_ct;
+    if let Some(g) = residual {
+        hs += g;
+    }
     let finite = (0..nc).all(|i| (0..nc).all(|j| hs[(i, j)].is_finite()));
     let diag_ok = (0..nc).all(|i| hs[(i, i)] > 0.0);
     if !finite || !diag_ok {

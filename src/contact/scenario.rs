@@ -65,6 +65,11 @@ footprint_half_width_m = 0.0
 # newton_max_iter iterations, else the run stops with an error naming the time.
 newton_tol_n = 1.0e-6
 newton_max_iter = 50
+# Residual flexibility: add the static compliance of the truncated modes at the contact points,
+# G_res = E K⁻¹ Eᵀ − Φ_E V⁻¹ Φ_Eᵀ (from the model's stiffness matrix, e.g. a CalculiX import),
+# to the instantaneous compliance: u = (h₀ + G_res) F + r (the truncated modes respond
+# quasi-statically), and their static rim reaction to the hub wrench.
+residual_flexibility = false
 
 [output]
 # Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
@@ -125,6 +130,9 @@ pub struct ContactParams {
     pub footprint_half_width_m: f64,
     pub newton_tol_n: f64,
     pub newton_max_iter: usize,
+    /// Add the truncated modes' static compliance `G_res` at the contact points.
+    #[serde(default)]
+    pub residual_flexibility: bool,
 }
 
 /// `[output]`.

@@ -82,6 +82,8 @@ pub struct Simulation {
     /// Green's-function path: the patch's discrete Green's functions (vertical, first-order
     /// hold, by oversampled inverse FFT) and the static remainder `(H_s − h₀) F_s`.
     pub green: Option<(crate::frequency::GreenFunctions, Vec<f64>)>,
+    /// Residual flexibility of the patch (`[contact] residual_flexibility = true`).
+    pub residual: Option<ResidualFlexibility>,
     pub critical_speed_kmh: Option<f64>,
     pub highest_frequency_hz: f64,
     pub warnings: Vec<String>,
@@ -95,6 +97,25 @@ pub struct Simulation {
     /// The contact forces' direct part of the momentum balance, per axis and point.
     mom_force: [Vec<f64>; 2],
     probe_rows: OutputRows,
+}
+
+/// The truncated modes' quasi-static part at the contact points (DESIGN.md §3): compliance
+/// `G_res = E K⁻¹ Eᵀ − Φ_E V⁻¹ Φ_Eᵀ` added to the instantaneous compliance, and the static rim
+/// reaction of that residual deformation added to the rim-reaction wrench.
+#[derive(Debug, Clone)]
+pub struct ResidualFlexibility {
+    /// `G_res`, Nc × Nc, m/N.
+    pub g: faer::Mat<f64>,
+    /// Per point, the e1 wrench on the hub `[fx, fy, fz, mx, my, mz]` per newton of its contact
+    /// force carried by the residual: `t_i − R V⁻¹ c_i` (`t_i` the rigid-body load of a unit
+    /// +y force at the point, `R V⁻¹ c_i` what the kept modes' static rim reactions carry of it).
+    /// Empty when the model has no rim reactions.
+    pub rim_per_n: Vec<[f64; 6]>,
+    /// Largest fraction of a point's static compliance the kept modes miss, `G_res,ii / (E K⁻¹ Eᵀ)_ii`.
+    pub worst_missing_fraction: f64,
+    /// Wall times: factorisation of K and the Nc columns of K⁻¹ Eᵀ, s.
+    pub factor_s: f64,
+    pub columns_s: f64,
 }
 
 fn field(sc: &Scenario, name: &str, message: String) -> Error {
@@ -242,7 +263,13 @@ impl Simulation {
             (None, Some(h)) => Target::HubHeight(h),
             _ => unreachable!("checked by Scenario::check"),
         };
-        let mut statics = solve_static(&k, &points.rows, &ground, &law, target, &mut newton)?;
+        let residual = if sc.contact.residual_flexibility {
+            Some(residual_for(&sc, &base, &points)?)
+        } else {
+            None
+        };
+        let g_res = residual.as_ref().map(|r| &r.g);
+        let mut statics = solve_static(&k, &points.rows, g_res, &ground, &law, target, &mut newton)?;
         let foh = FohModal::new(&model, omega, &points.rows, dt)?;
         // Refine the forces at that hub height with the discretised model's own static
         // compliance (equal to C K⁻¹ Cᵀ up to round-off, which a stiff penalty amplifies), so
@@ -259,7 +286,11 @@ impl Simulation {
             }
         }
         let g: Vec<f64> = ground.iter().map(|y| y - statics.hub_height_m).collect();
-        let st = newton.solve(&law, &g, &hf, &mut statics.forces_n);
+        let hf_total = match g_res {
+            Some(gr) => &hf + gr,
+            None => hf.clone(),
+        };
+        let st = newton.solve(&law, &g, &hf_total, &mut statics.forces_n);
         if !st.converged {
             return Err(ContactError::Numerical(format!("static refinement did not converge ({st:?})")).into());
         }
@@ -271,7 +302,8 @@ impl Simulation {
             let gf = crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
                 .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
             // Static remainder: u_static = H_s F_s = h₀ F_s + rest, with H_s the same static
-            // compliance as the modal path's, so both paths start from one equilibrium.
+            // compliance as the modal path's, so both paths start from one equilibrium (G_res F
+            // is instantaneous and enters through the step's compliance h₀ + G_res).
             let rest: Vec<f64> = (0..nc)
                 .map(|a| (0..nc).map(|b| (hf[(a, b)] - gf.h(0, a, b)) * statics.forces_n[b]).sum())
                 .collect();
@@ -349,6 +381,7 @@ impl Simulation {
             s0_m: s0,
             statics,
             green,
+            residual,
             critical_speed_kmh: critical,
             highest_frequency_hz: fmax,
             warnings,
@@ -406,10 +439,15 @@ impl Simulation {
         // Green path: the history of ΔF = F − F_s, convolved with the patch's Green's functions.
         let mut history = self.green.as_ref().map(|(g, _)| history_for(g));
         let mut df = vec![0.0; nc];
-        let h0 = match &self.green {
+        let mut h0 = match &self.green {
             Some((g, _)) => g.h0(),
             None => self.foh.h0.clone(),
         };
+        // Residual flexibility: the truncated modes respond instantly, u = (h₀ + G_res) F + r.
+        if let Some(res) = &self.residual {
+            h0 += &res.g;
+        }
+        let rim_res = self.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty());
         for n in 1..=self.n_steps {
             let t = n as f64 * self.dt_s;
             if n % 256 == 0 && interrupt.is_some_and(|a| a.load(Ordering::Relaxed)) {
@@ -468,6 +506,13 @@ impl Simulation {
                 w[1] = mom[1];
             } else {
                 self.rim_rows.eval(&y, &f, &mut rim);
+                if let Some(per_n) = rim_res {
+                    for (fi, t) in f.iter().zip(per_n) {
+                        for c in 0..6 {
+                            rim[c] += t[c] * fi;
+                        }
+                    }
+                }
                 w = rim;
             }
             let fi = e1_to_iso8855([w[0], w[1], w[2]]);
@@ -531,6 +576,50 @@ impl Simulation {
         };
         (out, failure)
     }
+}
+
+/// Residual flexibility of the patch from the model's stiffness matrix (sparse Cholesky).
+fn residual_for(sc: &Scenario, base: &ModalBase, points: &ContactPoints) -> Result<ResidualFlexibility, Error> {
+    let name = "contact.residual_flexibility";
+    if base.stiffness.is_none() {
+        return Err(field(
+            sc,
+            name,
+            format!("model '{}' has no stiffness matrix (a CalculiX import or an FE ring has one): residual flexibility needs K", base.name),
+        ));
+    }
+    let rows: Vec<Vec<(usize, f64)>> = points.dofs.iter().map(|&d| vec![d]).collect();
+    let r = crate::modal_base::residual::residual_flexibility(base, &rows, crate::modal_base::residual::Solver::Cholesky)
+        .map_err(|e| field(sc, name, e.to_string()))?;
+    let nc = points.len();
+    let worst = (0..nc).map(|i| r.residual[(i, i)] / r.full[(i, i)]).fold(0.0, f64::max);
+    // Static rim reaction of the residual: the whole static load of a unit force F e_y at
+    // r_i is carried to the hub (force e_y, moment r_i × e_y = (−z_i, 0, x_i)); the kept
+    // modes carry Σ_k R_k c_ik / ω_k² of it; the residual deformation carries the rest.
+    let rim_per_n = match &base.rim_reaction {
+        Some(rr) => (0..nc)
+            .map(|i| {
+                let t = [0.0, 1.0, 0.0, -points.z_m[i], 0.0, points.x_m[i]];
+                let mut w = [0.0; 6];
+                for (c, wc) in w.iter_mut().enumerate() {
+                    let modal: f64 = (0..base.n_modes())
+                        .map(|k| {
+                            let w2 = base.omega_rad_per_s[k].powi(2);
+                            if w2 > 0.0 {
+                                rr[(c, k)] * points.rows[(i, k)] / w2
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum();
+                    *wc = t[c] - modal;
+                }
+                w
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    Ok(ResidualFlexibility { g: r.residual, rim_per_n, worst_missing_fraction: worst, factor_s: r.factor_s, columns_s: r.columns_s })
 }
 
 /// The force-history convolver for these Green's functions: partitioned overlap-save with a
