@@ -42,7 +42,7 @@ fn flat_road_at_zero_speed_stays_at_the_static_solution() {
 /// An independent static solver: the active-set method on u = H F with a linear penalty,
 /// at a fixed hub height (gap g): solve (I + k H_AA) F_A = k g_A, drop tensile points, add
 /// penetrating ones, until the set is stable.
-fn active_set_static(h: &Mat<f64>, g: &[f64], k: f64) -> Vec<f64> {
+pub(crate) fn active_set_static(h: &Mat<f64>, g: &[f64], k: f64) -> Vec<f64> {
     let n = g.len();
     let mut active: Vec<bool> = g.iter().map(|&x| x > 0.0).collect();
     for _ in 0..200 {

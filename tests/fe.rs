@@ -10,7 +10,7 @@ use rolltyre::rotation::{campbell, DerivativeMethod, Formulation, RotatingModel}
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-fn have_ccx() -> bool {
+pub(crate) fn have_ccx() -> bool {
     let ok = rolltyre::modal_base::calculix::run::find_ccx().is_ok();
     if !ok {
         assert!(!under_ci(), "ccx missing under CI: tests/run.sh installs calculix-ccx");
@@ -49,16 +49,16 @@ fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     (dir.join(name), base, report)
 }
 
-type Fixture = (PathBuf, ModalBase, serde_json::Value);
+pub(crate) type Fixture = (PathBuf, ModalBase, serde_json::Value);
 
 /// The inflated coarse torus (24 × 16 × 2, 1e6 Pa), 16 modes (to about 450 Hz).
-fn inflated() -> &'static Fixture {
+pub(crate) fn inflated() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("inflated", &["--n-circ", "24", "--n-section", "16", "--modes", "16"]))
 }
 
 /// The uninflated coarse torus (24 × 16 × 2), 14 modes.
-fn uninflated() -> &'static Fixture {
+pub(crate) fn uninflated() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("uninflated", &["--n-circ", "24", "--n-section", "16", "--modes", "14", "--pressure-pa", "0"]))
 }
