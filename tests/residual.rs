@@ -176,8 +176,9 @@ fn over_a_cleat_the_residual_correction_converges_the_contact_force_in_the_numbe
             let s = Simulation::prepare(scenario(&npz.to_string_lossy(), CLEAT, CLEAT_CONTACT, sets)).unwrap();
             let r = records(&s);
             let (peak, rms) = peak_rms(&r);
+            let fluct = (r.iter().map(|x| (x.contact_force_n - 2000.0).powi(2)).sum::<f64>() / r.len() as f64).sqrt();
             let gap = r.iter().map(|x| (x.wrench[2] - x.fz_momentum_n).abs()).fold(0.0, f64::max);
-            eprintln!("{m:3} modes, residual {rf:5}: peak {peak:8.1} N, RMS {rms:7.1} N, max |Fz rim − momentum| {gap:7.1} N");
+            eprintln!("{m:3} modes, residual {rf:5}: peak {peak:8.1} N, RMS {rms:7.1} N (of F − load {fluct:7.1} N), max |Fz rim − momentum| {gap:7.1} N");
             out.push((m, rf, peak, rms, gap));
         }
     }
@@ -217,4 +218,41 @@ fn the_residual_static_rim_reaction_closes_the_gap_to_the_momentum_balance() {
     assert!(gaps[0].1 > 0.05 * gaps[0].0, "without the correction the truncation gap is large: {} of {}", gaps[0].1, gaps[0].0);
     assert!((fz0 - 2000.0).abs() < 2e-3 * 2000.0, "static rim Fz with the correction {fz0} N, load 2000 N");
     assert!(gap < 0.01 * peak && gap_x < 0.01 * peak, "corrected rim vs momentum: Fz {gap} N, Fx {gap_x} N of {peak} N");
+}
+
+/// Setup cost of the residual flexibility on a CalculiX matrix job (timing only, no
+/// assertion on time): `ROLLTYRE_MAT_STEM=path/to/JOB_mat cargo test --test tests
+/// residual_setup_cost -- --ignored --nocapture` factorises `JOB_mat.sti` and solves for 55 and
+/// 400 unit columns (the contact points of a 25° window on the standard mesh, and a 40 × 10
+/// patch).
+#[test]
+#[ignore]
+fn residual_setup_cost_on_a_calculix_stiffness_matrix() {
+    use rolltyre::modal_base::calculix::matrices::{read_dof, read_upper_triangle};
+    use rolltyre::modal_base::residual::StiffnessFactor;
+    let Ok(stem) = std::env::var("ROLLTYRE_MAT_STEM") else {
+        eprintln!("set ROLLTYRE_MAT_STEM to a CalculiX matrix job (JOB_mat)");
+        return;
+    };
+    let t0 = std::time::Instant::now();
+    let dof = read_dof(Path::new(&format!("{stem}.dof"))).unwrap();
+    let k = read_upper_triangle(Path::new(&format!("{stem}.sti")), dof.len()).unwrap();
+    let read_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    let f = StiffnessFactor::new(&k).unwrap();
+    let factor_s = t0.elapsed().as_secs_f64();
+    let uy: Vec<usize> = (0..dof.len()).filter(|&i| dof[i].1 == 2).collect();
+    for nc in [55usize, 400] {
+        let mut b = faer::Mat::<f64>::zeros(dof.len(), nc);
+        for j in 0..nc {
+            b[(uy[j * uy.len() / nc], j)] = 1.0;
+        }
+        let t0 = std::time::Instant::now();
+        f.solve_in_place(b.as_mut());
+        let col_s = t0.elapsed().as_secs_f64();
+        let x0 = b.col(0).iter().cloned().collect::<Vec<f64>>();
+        let kx = k.mul_vec(&x0);
+        let res: f64 = kx.iter().enumerate().map(|(i, v)| (v - if i == uy[0] { 1.0 } else { 0.0 }).powi(2)).sum::<f64>().sqrt();
+        eprintln!("{stem}: {} DOFs, {} stored entries; read {read_s:.1} s, Cholesky {factor_s:.2} s, {nc} columns {col_s:.2} s; ‖K x − e‖ = {res:.1e}", dof.len(), k.data.len());
+    }
 }
