@@ -42,11 +42,17 @@ fn csv_rows(path: &Path) -> usize {
 
 /// Run the Python check on a log; panics with its message.
 fn py_check(py: &Path, mcap: &Path, csv: &Path, steps: usize, frames: usize, cut_short: bool) {
+    py_check_with(py, mcap, csv, steps, frames, cut_short, &[]);
+}
+
+/// The same with extra checker options (`--surface-points`, `--radius-range`).
+fn py_check_with(py: &Path, mcap: &Path, csv: &Path, steps: usize, frames: usize, cut_short: bool, extra: &[String]) {
     let mut cmd = Command::new(py);
     cmd.arg(check_script()).arg(mcap).arg(csv).args(["--steps", &steps.to_string(), "--frames", &frames.to_string()]);
     if cut_short {
         cmd.arg("--cut-short");
     }
+    cmd.args(extra);
     let out = cmd.output().unwrap();
     let (so, se) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "mcap_check.py failed:\n{so}\n{se}");
@@ -191,4 +197,42 @@ fn foxglove_layout_plots_logged_channels() {
     let three_d = panels.iter().find(|(id, _)| id.starts_with("3D!")).expect("a 3D panel").1;
     assert_eq!(three_d["topics"][TOPIC_SURFACE]["colorField"], "u_n");
     assert_eq!(three_d["followTf"], "hub");
+}
+
+/// A short 3D rolling run on the coarse CalculiX torus: the surface is the base's nodes (the
+/// revolved section, every node), the wrench's six components equal hub.csv, every message
+/// decodes with the file's own schemas, and Rerun imports it.
+#[test]
+fn mcap_log_of_a_3d_calculix_tyre_is_read_by_the_official_readers() {
+    if !crate::fe::have_ccx() {
+        return;
+    }
+    let Some(py) = python() else { return };
+    let (stem, base, _) = crate::fe::inflated();
+    let d = TempDir::new("mcap-3d");
+    let scenario = format!(
+        "tyre = '{}'\nspeed_kmh = 20.0\nload_n = 2000.0\nduration_s = 0.02\nsample_rate_hz = 10000.0\nroad_start_m = 1.0\n\
+         road = {{ spacing_m = 0.005, width_m = 0.4, lateral_spacing_m = 0.01, section = [{{ kind = \"flat\", length_m = 1.1 }}, {{ kind = \"cleat\", height_m = 0.005, length_m = 0.05, z_range_m = [-0.2, 0.0] }}, {{ kind = \"flat\", length_m = 1.0 }}] }}\n\
+         [contact]\nwindow_deg = 30.0\nstiffness_n_per_m = 5.0e6\nfootprint_half_width_m = 0.01\n[output]\nplots = false\nframe_rate_hz = 1000.0\n",
+        stem.with_extension("npz").display()
+    );
+    std::fs::write(d.join("s.toml"), scenario).unwrap();
+    let (code, so, se) = util::run(&["simulate", "s.toml", "-o", "out", "--mcap", "run.mcap"], d.path());
+    assert_eq!(code, 0, "{so}\n{se}");
+    // The drawn surface: every node, at its deformed position plus u (small): between the
+    // inner and outer radius of the section about the axle.
+    let radii: Vec<f64> = base.nodes.iter().map(|p| p[0].hypot(p[1])).collect();
+    let (lo, hi) = radii.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &r| (a.min(r), b.max(r)));
+    let extra = vec![
+        "--surface-points".to_string(),
+        base.nodes.len().to_string(),
+        "--radius-range".to_string(),
+        format!("{}", lo - 1e-3),
+        format!("{}", hi + 1e-3),
+    ];
+    // 0.02 s at 10 kHz: 200 steps; 1000 frames/s: 20 frames.
+    py_check_with(&py, &d.join("run.mcap"), &d.join("out/hub.csv"), 200, 20, false, &extra);
+    if let Some(rr) = rerun() {
+        rerun_check(&rr, &d.join("run.mcap"), d.path());
+    }
 }

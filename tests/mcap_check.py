@@ -1,12 +1,15 @@
 """Independent check of a rolltyre MCAP log with the official readers.
 
 Usage: mcap_check.py RUN.mcap HUB.csv --steps N --frames F [--cut-short]
+                     [--surface-points P] [--radius-range LO HI]
 
 Reads the file with the `mcap` package (decoders from `mcap-ros2-support` and
 `mcap-protobuf-support`, which decode with the schemas stored in the file, not ours) and checks
 the summary and chunk indexes, the message counts per channel against the statistics and the
 expected counts, that every message decodes, that log times are monotonic per channel and equal
-the simulation time, and that the hub wrench equals hub.csv to its printed precision. Exits
+the simulation time, and that the hub wrench equals hub.csv to its printed precision. The
+surface must hold P points (when given) whose distance from the axle lies in [LO, HI] (a 3D
+tyre), else within 20 % of their mean (a ring). Exits
 non-zero with a message naming what failed (got/expected).
 """
 import argparse
@@ -37,6 +40,8 @@ ap.add_argument("csv")
 ap.add_argument("--steps", type=int, required=True)
 ap.add_argument("--frames", type=int, required=True)
 ap.add_argument("--cut-short", action="store_true")
+ap.add_argument("--surface-points", type=int)
+ap.add_argument("--radius-range", type=float, nargs=2)
 a = ap.parse_args()
 
 rows = list(csv.DictReader(open(a.csv)))
@@ -113,8 +118,15 @@ with open(a.mcap, "rb") as f:
             frame_t.append(message.log_time)
             check(decoded.point_stride == 20 and [x.name for x in decoded.fields][:4] == ["x", "y", "z", "u_n"], "surface fields")
             pts = np.frombuffer(bytes(decoded.data), dtype=np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("u_n", "<f4"), ("rgba", "4u1")]))
+            if a.surface_points is not None:
+                check(len(pts) == a.surface_points, f"surface has {len(pts)} points, expected {a.surface_points}")
             r = np.hypot(pts["x"], pts["y"])
-            check(np.all(np.isfinite(r)) and np.all(np.abs(r - r.mean()) < 0.2 * r.mean()), "surface points are not on a ring")
+            check(np.all(np.isfinite(r)) and np.all(np.isfinite(pts["z"])) and np.all(np.isfinite(pts["u_n"])), "non-finite surface values")
+            if a.radius_range is not None:
+                lo, hi = a.radius_range
+                check(np.all((r >= lo) & (r <= hi)), f"surface radii {r.min()}..{r.max()} m outside {lo}..{hi} m")
+            else:
+                check(np.all(np.abs(r - r.mean()) < 0.2 * r.mean()), "surface points are not on a ring")
         elif t == "/tf":
             check(decoded.parent_frame_id == "road" and decoded.child_frame_id == "hub", "tf frames")
             tf_x.append((message.log_time, decoded.translation.x, decoded.translation.z))
