@@ -256,3 +256,25 @@ fn residual_setup_cost_on_a_calculix_stiffness_matrix() {
         eprintln!("{stem}: {} DOFs, {} stored entries; read {read_s:.1} s, Cholesky {factor_s:.2} s, {nc} columns {col_s:.2} s; ‖K x − e‖ = {res:.1e}", dof.len(), k.data.len());
     }
 }
+
+#[test]
+fn with_residual_flexibility_the_green_path_equals_the_modal_path_on_the_3d_torus() {
+    if !have_ccx() {
+        return;
+    }
+    let (stem, _, _) = uninflated();
+    let npz = stem.with_extension("npz");
+    let mut runs = Vec::new();
+    for solver in ["modal", "green"] {
+        let sets = ["contact.residual_flexibility=true".to_string(), format!("solver=\"{solver}\""), "duration_s=0.06".into(), "damping={ kind = \"modal\", ratio = 0.02 }".into()];
+        let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+        let s = Simulation::prepare(scenario(&npz.to_string_lossy(), CLEAT.replace("damping = { kind = \"none\" }\n", "").as_str(), CLEAT_CONTACT, &sets)).unwrap();
+        runs.push(records(&s));
+    }
+    let peak = runs[0].iter().map(|x| x.contact_force_n).fold(0.0, f64::max);
+    let dev = runs[0].iter().map(|x| (x.contact_force_n - 2000.0).abs()).fold(0.0, f64::max);
+    let worst = runs[0].iter().zip(&runs[1]).map(|(a, b)| (a.contact_force_n - b.contact_force_n).abs()).fold(0.0, f64::max);
+    eprintln!("3D cleat with G_res: peak {peak:.1} N (deviation {dev:.1} N); Green vs modal {worst:.2e} N");
+    assert!(dev > 100.0, "the cleat must reach the patch: {dev} N");
+    assert!(worst < 1e-6 * peak, "Green vs modal path with residual flexibility: {worst:e} N of {peak} N");
+}
