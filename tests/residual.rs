@@ -278,3 +278,16 @@ fn with_residual_flexibility_the_green_path_equals_the_modal_path_on_the_3d_toru
     assert!(dev > 100.0, "the cleat must reach the patch: {dev} N");
     assert!(worst < 1e-6 * peak, "Green vs modal path with residual flexibility: {worst:e} N of {peak} N");
 }
+
+#[test]
+fn residual_flexibility_without_a_stiffness_matrix_is_refused_naming_the_field() {
+    let dir = crate::util::TempDir::new("residual-nok");
+    let mut base = rolltyre::modal_base::load_model("ring-fe-foundation").unwrap();
+    base.stiffness = None;
+    let npz = dir.join("nok.npz");
+    format::save(&base, &npz).unwrap();
+    let tyre = format!("tyre='{}'", npz.display());
+    let (code, _, err) = crate::util::run(&["simulate", "--set", &tyre, "--set", "duration_s=0.01", "--residual-flexibility", "-o", "out"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("contact.residual_flexibility") && err.contains("no stiffness matrix") && err.trim().lines().count() == 1, "{err}");
+}
