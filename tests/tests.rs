@@ -7,4 +7,5 @@ mod frequency;
 mod contact;
 mod mcap;
 mod fe;
+mod robustness;
 mod residual;
