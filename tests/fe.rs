@@ -31,14 +31,15 @@ fn fixture_dir() -> PathBuf {
 fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     let dir = fixture_dir();
     let inp = format!("{name}.inp");
-    let mut a = vec!["fe", "torus", "-o", &inp];
+    // The fixture directory is reused by every run: overwrite (--force).
+    let mut a = vec!["--force", "fe", "torus", "-o", &inp];
     a.extend_from_slice(args);
     let (code, _, err) = run(&a, &dir);
     assert_eq!(code, 0, "fe torus {args:?}: {err}");
-    let (code, _, err) = run(&["fe", "run", &inp, "--threads", "2"], &dir);
+    let (code, _, err) = run(&["--force", "fe", "run", &inp, "--threads", "2"], &dir);
     assert_eq!(code, 0, "fe run {name}: {err}");
     let npz = format!("{name}.npz");
-    let (code, out, err) = run(&["fe", "import", name, "-o", &npz, "--json"], &dir);
+    let (code, out, err) = run(&["--force", "fe", "import", name, "-o", &npz, "--json"], &dir);
     assert_eq!(code, 0, "fe import {name}: {err}");
     eprintln!("{name}: {}", err.trim());
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
