@@ -10,7 +10,7 @@ use rolltyre::rotation::{campbell, DerivativeMethod, Formulation, RotatingModel}
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-fn have_ccx() -> bool {
+pub(crate) fn have_ccx() -> bool {
     let ok = rolltyre::modal_base::calculix::run::find_ccx().is_ok();
     if !ok {
         assert!(!under_ci(), "ccx missing under CI: tests/run.sh installs calculix-ccx");
@@ -31,15 +31,15 @@ fn fixture_dir() -> PathBuf {
 fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     let dir = fixture_dir();
     let inp = format!("{name}.inp");
-    // --force: the fixture directory is reused by every run of the suite.
-    let mut a = vec!["fe", "torus", "--force", "-o", &inp];
+    // The fixture directory is reused by every run: overwrite (--force).
+    let mut a = vec!["--force", "fe", "torus", "-o", &inp];
     a.extend_from_slice(args);
     let (code, _, err) = run(&a, &dir);
     assert_eq!(code, 0, "fe torus {args:?}: {err}");
-    let (code, _, err) = run(&["fe", "run", &inp, "--threads", "2"], &dir);
+    let (code, _, err) = run(&["--force", "fe", "run", &inp, "--threads", "2"], &dir);
     assert_eq!(code, 0, "fe run {name}: {err}");
     let npz = format!("{name}.npz");
-    let (code, out, err) = run(&["fe", "import", name, "--force", "-o", &npz, "--json"], &dir);
+    let (code, out, err) = run(&["--force", "fe", "import", name, "-o", &npz, "--json"], &dir);
     assert_eq!(code, 0, "fe import {name}: {err}");
     eprintln!("{name}: {}", err.trim());
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -50,16 +50,16 @@ fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     (dir.join(name), base, report)
 }
 
-type Fixture = (PathBuf, ModalBase, serde_json::Value);
+pub(crate) type Fixture = (PathBuf, ModalBase, serde_json::Value);
 
 /// The inflated coarse torus (24 × 16 × 2, 1e6 Pa), 16 modes (to about 450 Hz).
-fn inflated() -> &'static Fixture {
+pub(crate) fn inflated() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("inflated", &["--n-circ", "24", "--n-section", "16", "--modes", "16"]))
 }
 
 /// The uninflated coarse torus (24 × 16 × 2), 14 modes.
-fn uninflated() -> &'static Fixture {
+pub(crate) fn uninflated() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("uninflated", &["--n-circ", "24", "--n-section", "16", "--modes", "14", "--pressure-pa", "0"]))
 }

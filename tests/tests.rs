@@ -8,3 +8,4 @@ mod contact;
 mod mcap;
 mod fe;
 mod robustness;
+mod residual;
