@@ -4,12 +4,24 @@
 //! `ROLLTYRE_BENCH_MODES=100` for one size). Prints one
 //! line per case, with the real-time factor by wall clock and by the thread's CPU time (the
 //! second is the honest figure on a shared machine).
+//!
+//! 3D base (issue 7): `ROLLTYRE_BENCH_BASE=tyre.npz` (a CalculiX import, e.g. the graded torus
+//! of the README) runs instead the modal path on that base with an exact contact patch
+//! (`ROLLTYRE_BENCH_PATCH`, default `40x10`), truncated to each of `ROLLTYRE_BENCH_MODES`
+//! (default 100,300; sizes above the base's count are skipped), 2 % modal damping, 60 km/h,
+//! 3 kN over the default ISO 8608 class C road, `ROLLTYRE_BENCH_DURATION` s (default 0.2 s),
+//! the sample rate 2.5 × the highest kept frequency (at least 20 kHz). Without the variable,
+//! or when the file is absent, these cases are skipped with a note.
 use rolltyre::contact::scenario::Scenario;
 use rolltyre::contact::simulate::Simulation;
 
 fn main() {
     // `cargo bench` passes --bench; `cargo test --benches` runs this too: keep that quick.
     let quick = !std::env::args().any(|a| a == "--bench");
+    if let Ok(path) = std::env::var("ROLLTYRE_BENCH_BASE") {
+        bench_3d(&path, quick);
+        return;
+    }
     let duration = if quick { "0.01" } else { "1.0" };
     let paths: Vec<String> = std::env::var("ROLLTYRE_BENCH_PATHS").unwrap_or_else(|_| "modal,green".into()).split(',').map(String::from).collect();
     let sizes = std::env::var("ROLLTYRE_BENCH_MODES").unwrap_or_else(|_| "100,300".into());
@@ -48,6 +60,73 @@ fn main() {
             out.wall_s,
             simulated / out.wall_s,
             simulated / cpu
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// The modal path on a 3D base with an exact contact patch, 100 and 300 modes.
+fn bench_3d(path: &str, quick: bool) {
+    let p = std::path::Path::new(path);
+    if !p.is_file() {
+        println!("contact/3d: skipped: ROLLTYRE_BENCH_BASE = {path} does not exist");
+        return;
+    }
+    let t0 = std::time::Instant::now();
+    let full = rolltyre::modal_base::format::load(p).unwrap();
+    let load_s = t0.elapsed().as_secs_f64();
+    let patch = std::env::var("ROLLTYRE_BENCH_PATCH").unwrap_or_else(|_| "40x10".into());
+    let (nc, nl) = patch.split_once('x').map(|(a, b)| (a.parse::<usize>().unwrap(), b.parse::<usize>().unwrap())).expect("ROLLTYRE_BENCH_PATCH: NCxNL");
+    let duration = std::env::var("ROLLTYRE_BENCH_DURATION").unwrap_or_else(|_| if quick { "0.005".into() } else { "0.2".into() });
+    let sizes = std::env::var("ROLLTYRE_BENCH_MODES").unwrap_or_else(|_| "100,300".into());
+    println!(
+        "contact/3d: {} ({} nodes, {} DOFs, {} modes, loaded in {load_s:.2} s)",
+        path,
+        full.nodes.len(),
+        full.n_dofs(),
+        full.n_modes()
+    );
+    for m in sizes.split(',').map(|s| s.trim().parse::<usize>().unwrap()) {
+        if m > full.n_modes() {
+            println!("contact/3d {m} modes: skipped: the base has {} modes", full.n_modes());
+            continue;
+        }
+        let mut base = full.clone();
+        base.truncate_modes(m);
+        let dir = std::env::temp_dir().join(format!("rolltyre-bench3d-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let npz = dir.join(format!("base{m}.npz"));
+        rolltyre::modal_base::format::save(&base, &npz).unwrap();
+        let fmax = base.omega_rad_per_s.iter().cloned().fold(0.0, f64::max) / std::f64::consts::TAU;
+        let rate = (2.5 * fmax / 1000.0).ceil().max(20.0) * 1000.0;
+        let sets = vec![
+            "solver=modal".to_string(),
+            format!("tyre={}", npz.display()),
+            format!("duration_s={duration}"),
+            format!("sample_rate_hz={rate}"),
+            format!("contact.patch=[{nc}, {nl}]"),
+            "contact.stiffness_n_per_m=2e6".into(),
+            "contact.footprint_half_width_m=0.004".into(),
+            "load_n=3000.0".into(),
+            "damping={ kind = \"modal\", ratio = 0.02 }".into(),
+        ];
+        let sc = Scenario::default_with(&sets).unwrap();
+        let t0 = std::time::Instant::now();
+        let sim = Simulation::prepare(sc).unwrap();
+        let prep = t0.elapsed().as_secs_f64();
+        let c0 = thread_cpu_s();
+        let out = sim.run(None, |_| {}).unwrap();
+        let cpu = thread_cpu_s() - c0;
+        let simulated = out.records.len() as f64 * sim.dt_s;
+        let steps = out.records.len();
+        println!(
+            "contact/3d/modal {m} modes (to {fmax:.0} Hz): {} points ({nc} × {nl}), {:.0} Hz, {simulated:.3} s simulated in {:.3} s wall, {cpu:.3} s CPU (prepare {prep:.2} s): real-time factor {:.2} (wall), {:.2} (CPU); {:.1} µs CPU per step",
+            sim.points.len(),
+            1.0 / sim.dt_s,
+            out.wall_s,
+            simulated / out.wall_s,
+            simulated / cpu,
+            1e6 * cpu / steps as f64
         );
         let _ = std::fs::remove_dir_all(&dir);
     }

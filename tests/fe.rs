@@ -10,7 +10,7 @@ use rolltyre::rotation::{campbell, DerivativeMethod, Formulation, RotatingModel}
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-fn have_ccx() -> bool {
+pub(crate) fn have_ccx() -> bool {
     let ok = rolltyre::modal_base::calculix::run::find_ccx().is_ok();
     if !ok {
         assert!(!under_ci(), "ccx missing under CI: tests/run.sh installs calculix-ccx");
@@ -28,7 +28,7 @@ fn fixture_dir() -> PathBuf {
 
 /// Generate, run and import one job; returns (job stem, base, import report). The bulky ccx
 /// outputs are deleted after the import (the temporary directory outlives the statics).
-fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
+pub(crate) fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     let dir = fixture_dir();
     let inp = format!("{name}.inp");
     let mut a = vec!["fe", "torus", "-o", &inp];
@@ -49,10 +49,10 @@ fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     (dir.join(name), base, report)
 }
 
-type Fixture = (PathBuf, ModalBase, serde_json::Value);
+pub(crate) type Fixture = (PathBuf, ModalBase, serde_json::Value);
 
 /// The inflated coarse torus (24 × 16 × 2, 1e6 Pa), 16 modes (to about 450 Hz).
-fn inflated() -> &'static Fixture {
+pub(crate) fn inflated() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("inflated", &["--n-circ", "24", "--n-section", "16", "--modes", "16"]))
 }
@@ -203,7 +203,7 @@ fn mode_classes_are_stable_between_two_mesh_densities() {
 }
 
 /// Half the split of the pair (k, k+1) at spin Ω (rad/s), Hz, and the mean shift.
-fn pair_split(base: &ModalBase, f: Formulation, k: usize, omega: f64) -> (f64, f64) {
+pub(crate) fn pair_split(base: &ModalBase, f: Formulation, k: usize, omega: f64) -> (f64, f64) {
     let model = RotatingModel::new(base, f, &rolltyre::modal_base::Damping::None, DerivativeMethod::Auto).unwrap();
     let v_kmh = omega.abs() * model.rolling_radius_m * 3.6;
     let d = campbell(base, &model, &[v_kmh]).unwrap();

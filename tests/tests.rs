@@ -7,3 +7,4 @@ mod frequency;
 mod contact;
 mod mcap;
 mod fe;
+mod fe_patch;

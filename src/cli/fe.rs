@@ -57,6 +57,21 @@ pub struct TorusArgs {
     /// Elements through the wall.
     #[arg(long)]
     pub n_wall: Option<usize>,
+    /// Circumferential grading: refine ±DEG about the contact point (θ = −90°) …
+    #[arg(long, value_name = "DEG")]
+    pub refine_deg: Option<f64>,
+    /// … with this many equal elements (the rest grow geometrically, see --refine-growth).
+    #[arg(long, value_name = "N")]
+    pub refine_n: Option<usize>,
+    /// Size ratio of neighbouring elements outside the refined zone.
+    #[arg(long)]
+    pub refine_growth: Option<f64>,
+    /// Lateral grading: refine ±DEG of the section about the tread centre …
+    #[arg(long, value_name = "DEG")]
+    pub section_refine_deg: Option<f64>,
+    /// … with this many equal elements (the rest of the section uniform).
+    #[arg(long, value_name = "N")]
+    pub section_refine_n: Option<usize>,
     #[command(flatten)]
     pub steps: StepArgs,
 }
@@ -94,6 +109,9 @@ pub struct ImportArgs {
     /// Print the import summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Keep only the first N modes in the written base (all are checked on import).
+    #[arg(long, value_name = "N")]
+    pub keep_modes: Option<usize>,
 }
 
 #[derive(Debug, Args)]
@@ -260,6 +278,21 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
     if let Some(n) = a.n_wall {
         t.n_wall = n;
     }
+    if let Some(v) = a.refine_deg {
+        t.refine_deg = v;
+    }
+    if let Some(v) = a.refine_n {
+        t.refine_n = v;
+    }
+    if let Some(v) = a.refine_growth {
+        t.refine_growth = v;
+    }
+    if let Some(v) = a.section_refine_deg {
+        t.section_refine_deg = v;
+    }
+    if let Some(v) = a.section_refine_n {
+        t.section_refine_n = v;
+    }
     t.check().map_err(|(field, message)| cerr(CalculixError::Params { path: src.clone(), field: format!("torus.{field}"), message }))?;
     let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
     let desc = format!(
@@ -276,7 +309,15 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
         steps.pressure_pa,
         steps.ground.as_ref().map(|g| format!(", ground deflection {} mm", g.deflection_m * 1e3)).unwrap_or_default()
     );
-    let d = deck::build_deck(&t.section(), t.n_circ, &steps, &desc).map_err(cerr)?;
+    let mut desc = desc;
+    if t.refine_n > 0 {
+        desc.push_str(&format!(", {} elements in +-{} deg of the bottom (growth {})", t.refine_n, t.refine_deg, t.refine_growth));
+    }
+    if t.section_refine_n > 0 {
+        desc.push_str(&format!(", {} section elements in +-{} deg of the tread centre", t.section_refine_n, t.section_refine_deg));
+    }
+    let grid = t.circumferential_grid();
+    let d = deck::build_deck_graded(&t.section(), t.n_circ, grid.as_deref(), &steps, &desc).map_err(cerr)?;
     write(&d, &a.steps.output)
 }
 
@@ -319,7 +360,13 @@ fn import(a: ImportArgs) -> Result<(), Error> {
         return Err(Error::Usage(format!("--tol {}: must be a finite number > 0", a.tol)));
     }
     let stem = deck::job_stem(&a.job);
-    let (base, rep) = crate::modal_base::calculix::import::import(&stem, a.tol)?;
+    let (mut base, rep) = crate::modal_base::calculix::import::import(&stem, a.tol)?;
+    if let Some(m) = a.keep_modes {
+        if m == 0 || m > base.n_modes() {
+            return Err(Error::Usage(format!("--keep-modes {m}: must lie in 1..={} (the job's modes)", base.n_modes())));
+        }
+        base.truncate_modes(m);
+    }
     crate::modal_base::format::save(&base, &a.output)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rep).expect("report serialises"));

@@ -4,6 +4,9 @@
 //! a 2D patch: circumferential positions × lateral positions on the tread; points are sorted
 //! by x (trailing side first), then z, and the footprint length is the circumferential spacing
 //! of the distinct x positions (not the spacing of the sorted list).
+//!
+//! [`ContactPoints::patch`] picks an exact `n_circ × n_lat` patch instead of a window (the
+//! scenario's `contact.patch = [40, 10]`), for graded meshes (`fe torus --refine-…`).
 
 use super::ContactError;
 use crate::modal_base::{DofKind, ModalBase};
@@ -28,7 +31,6 @@ pub struct ContactPoints {
 impl ContactPoints {
     /// Candidates whose outward normal lies within `half_width_rad` of straight down (−y).
     pub fn window(base: &ModalBase, half_width_rad: f64) -> Result<ContactPoints, ContactError> {
-        let map = base.dof_map();
         let cos_lim = half_width_rad.cos();
         let mut sel: Vec<(f64, usize, f64)> = Vec::new(); // (x, node, y-weight of a radial DOF)
         for c in &base.contact {
@@ -46,6 +48,77 @@ impl ContactPoints {
                 half_width_rad.to_degrees()
             )));
         }
+        Self::from_selection(base, sel)
+    }
+
+    /// An `n_circ × n_lat` patch of a 3D base: the `n_lat` full tread lines (those with the
+    /// most nodes: on a C3D20R revolve the lines through element corners, which carry a node at
+    /// every circumferential grid point) nearest the tread centre (the lateral position of the
+    /// lowest candidate), and on each the `n_circ` nodes nearest the bottom (θ = −90° in the
+    /// undeformed mesh). Refused when the base has fewer such lines or nodes, or when a line's
+    /// chosen nodes do not sit at the same angles as the others' (no rectangular patch).
+    pub fn patch(base: &ModalBase, n_circ: usize, n_lat: usize) -> Result<ContactPoints, ContactError> {
+        use std::f64::consts::PI;
+        let bad = |m: String| ContactError::Invalid(format!("contact patch {n_circ} × {n_lat} of '{}': {m}", base.name));
+        if n_circ == 0 || n_lat == 0 {
+            return Err(bad("both counts must be ≥ 1".into()));
+        }
+        let mut normal = vec![None; base.nodes.len()];
+        for c in &base.contact {
+            normal[c.node] = Some(c.normal);
+        }
+        // Tread lines: lines whose nodes are all contact candidates.
+        let tread: Vec<&crate::modal_base::CircLine> =
+            base.lines.iter().filter(|l| l.nodes.iter().all(|&n| normal[n].is_some())).collect();
+        let full = tread.iter().map(|l| l.nodes.len()).max().ok_or_else(|| bad("the base has no tread lines".into()))?;
+        let mut rows: Vec<&crate::modal_base::CircLine> = tread.into_iter().filter(|l| l.nodes.len() == full).collect();
+        if rows.len() < n_lat {
+            return Err(bad(format!("only {} full tread lines", rows.len())));
+        }
+        if full < n_circ {
+            return Err(bad(format!("the tread lines have only {full} nodes")));
+        }
+        let zc = base
+            .contact
+            .iter()
+            .min_by(|a, b| base.nodes_undeformed[a.node][1].partial_cmp(&base.nodes_undeformed[b.node][1]).unwrap())
+            .map(|c| base.nodes_undeformed[c.node][2])
+            .unwrap();
+        let zl = |l: &crate::modal_base::CircLine| base.nodes_undeformed[l.nodes[0]][2];
+        rows.sort_by(|a, b| (zl(a) - zc).abs().partial_cmp(&(zl(b) - zc).abs()).unwrap().then(zl(a).partial_cmp(&zl(b)).unwrap()));
+        let dist = |t: f64| ((t + 0.5 * PI).rem_euclid(2.0 * PI) - PI).abs();
+        let mut sel = Vec::with_capacity(n_circ * n_lat);
+        let mut angles: Option<Vec<f64>> = None;
+        for l in rows.iter().take(n_lat) {
+            let mut idx: Vec<usize> = (0..l.nodes.len()).collect();
+            idx.sort_by(|&a, &b| dist(l.theta_rad[a]).partial_cmp(&dist(l.theta_rad[b])).unwrap());
+            let mut chosen: Vec<usize> = idx[..n_circ].to_vec();
+            chosen.sort_by(|&a, &b| {
+                let (ta, tb) = ((l.theta_rad[a] + 0.5 * PI).rem_euclid(2.0 * PI), (l.theta_rad[b] + 0.5 * PI).rem_euclid(2.0 * PI));
+                ta.partial_cmp(&tb).unwrap()
+            });
+            let th: Vec<f64> = chosen.iter().map(|&q| l.theta_rad[q]).collect();
+            match &angles {
+                None => angles = Some(th),
+                Some(a) => {
+                    if a.iter().zip(&th).any(|(x, y)| (x - y).abs() > 1e-9) {
+                        return Err(bad("the tread lines' nodes are not at the same angles".into()));
+                    }
+                }
+            }
+            for q in chosen {
+                let node = l.nodes[q];
+                let n = normal[node].unwrap();
+                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                sel.push((base.nodes[node][0], node, n[1] / len.max(f64::MIN_POSITIVE)));
+            }
+        }
+        Self::from_selection(base, sel)
+    }
+
+    /// Sort the selected candidates `(x, node, n_y)` and build their modal rows.
+    fn from_selection(base: &ModalBase, mut sel: Vec<(f64, usize, f64)>) -> Result<ContactPoints, ContactError> {
+        let map = base.dof_map();
         // x, then z (the candidates of one circumferential position share x up to rounding).
         // Grouped by the undeformed x (a loaded tyre's deformation moves a column's points
         // by different amounts).

@@ -54,6 +54,8 @@ allow_supercritical = false
 # Contact points: the tread candidates within ±window_deg of the bottom of the tyre (±36°: 41
 # points on the 200-element ring; its patch at 3.5 kN spans about ±19°).
 window_deg = 36.0
+# Or an exact patch of a 3D base: n_circ × n_lat tread nodes nearest the bottom (full tread
+# lines nearest the centre; graded meshes from `fe torus --refine-…`), e.g. patch = [40, 10].
 # Penalty law F = k max(0, δ)^γ per contact point: k in N/m^γ, γ = exponent ≥ 1.
 stiffness_n_per_m = 1.0e6
 exponent = 1.0
@@ -123,6 +125,11 @@ pub struct ContactParams {
     pub footprint: Footprint,
     #[serde(default)]
     pub footprint_half_width_m: f64,
+    /// An exact `[n_circ, n_lat]` patch of a 3D base instead of the window
+    /// (`ContactPoints::patch`: the n_lat full tread lines nearest the centre, n_circ nodes
+    /// each nearest the bottom). Default: none (the window).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub patch: Option<[usize; 2]>,
     pub newton_tol_n: f64,
     pub newton_max_iter: usize,
 }
@@ -338,6 +345,11 @@ impl Scenario {
         positive("contact.window_deg", c.window_deg)?;
         if c.window_deg >= 90.0 {
             return Err(self.field("contact.window_deg", format!("must be < 90, got {}", c.window_deg)));
+        }
+        if let Some([a, b]) = c.patch {
+            if a == 0 || b == 0 || a * b > 100_000 {
+                return Err(self.field("contact.patch", format!("[{a}, {b}]: both counts ≥ 1, at most 100000 points")));
+            }
         }
         positive("contact.stiffness_n_per_m", c.stiffness_n_per_m)?;
         finite("contact.exponent", c.exponent)?;

@@ -164,7 +164,10 @@ impl Simulation {
             RoadRef::Path(p) => load_road(&sc.resolve(p))?,
             RoadRef::Inline(_) => compose_road(&sc.inline_road().unwrap()?)?,
         };
-        let points = ContactPoints::window(&base, sc.contact.window_deg.to_radians())?;
+        let points = match sc.contact.patch {
+            Some([nc, nl]) => ContactPoints::patch(&base, nc, nl)?,
+            None => ContactPoints::window(&base, sc.contact.window_deg.to_radians())?,
+        };
         let law = PenaltyLaw { stiffness: sc.contact.stiffness_n_per_m, exponent: sc.contact.exponent };
         let v = kmh_to_m_per_s(sc.speed_kmh);
         let omega = spin_rad_per_s(v, base.rolling_radius_m);

@@ -237,6 +237,19 @@ impl ModalBase {
         self.phi.ncols()
     }
 
+    /// Keep the first `m` modes (frequencies, shapes and rim reactions); `m` ≥ the base's
+    /// count keeps everything.
+    pub fn truncate_modes(&mut self, m: usize) {
+        if m >= self.n_modes() {
+            return;
+        }
+        self.omega_rad_per_s.truncate(m);
+        self.phi = self.phi.subcols(0, m).to_owned();
+        if let Some(r) = &self.rim_reaction {
+            self.rim_reaction = Some(r.subcols(0, m).to_owned());
+        }
+    }
+
     /// Number of degrees of freedom.
     pub fn n_dofs(&self) -> usize {
         self.dofs.len()

@@ -58,6 +58,18 @@ pub struct TorusParams {
     /// Half-angle of the tread (contact candidates) about the outermost point of the section,
     /// degrees. Default 60.
     pub tread_half_angle_deg: f64,
+    /// Circumferential grading: `refine_n` elements of equal size within ±`refine_deg` of the
+    /// contact point (θ = −90°, the bottom); outside, element sizes grow by `refine_growth`
+    /// per element up to a uniform coarse size (0: uniform mesh). Default 0.
+    pub refine_deg: f64,
+    pub refine_n: usize,
+    /// Size ratio of neighbouring elements outside the refined zone. Default 1.25.
+    pub refine_growth: f64,
+    /// Lateral grading: `section_refine_n` equal elements within ±`section_refine_deg` of the
+    /// tread centre (ψ = 0), the other `n_section − section_refine_n` equal over the rest of
+    /// the section (0: uniform). Default 0.
+    pub section_refine_deg: f64,
+    pub section_refine_n: usize,
 }
 
 impl Default for TorusParams {
@@ -74,6 +86,11 @@ impl Default for TorusParams {
             n_wall: 2,
             rim_half_angle_deg: 22.5,
             tread_half_angle_deg: 60.0,
+            refine_deg: 0.0,
+            refine_n: 0,
+            refine_growth: 1.25,
+            section_refine_deg: 0.0,
+            section_refine_n: 0,
         }
     }
 }
@@ -247,7 +264,54 @@ impl TorusParams {
         if !(self.tread_half_angle_deg.is_finite() && self.tread_half_angle_deg > 0.0 && self.tread_half_angle_deg <= 180.0) {
             return Err(("tread_half_angle_deg".into(), "must lie in (0, 180]".into()));
         }
+        if self.refine_deg != 0.0 || self.refine_n != 0 {
+            graded_circle(self.n_circ, -90f64.to_radians(), self.refine_deg.to_radians(), self.refine_n, self.refine_growth)
+                .map_err(|m| ("refine_deg".to_string(), m))?;
+        }
+        if self.section_refine_deg != 0.0 || self.section_refine_n != 0 {
+            if !(self.section_refine_deg.is_finite() && self.section_refine_deg > 0.0 && self.section_refine_deg < 90.0) {
+                return Err(("section_refine_deg".into(), format!("must lie in (0, 90), got {}", self.section_refine_deg)));
+            }
+            if !(1..self.n_section).contains(&self.section_refine_n) {
+                return Err(("section_refine_n".into(), format!("must lie in 1..n_section = {}, got {}", self.n_section, self.section_refine_n)));
+            }
+        }
         Ok(())
+    }
+
+    /// Grid angles around the wheel (2 n_circ, corners and midpoints), None when uniform.
+    pub fn circumferential_grid(&self) -> Option<Vec<f64>> {
+        if self.refine_deg == 0.0 && self.refine_n == 0 {
+            return None;
+        }
+        graded_circle(self.n_circ, -90f64.to_radians(), self.refine_deg.to_radians(), self.refine_n, self.refine_growth).ok()
+    }
+
+    /// Section angles ψ of the grid points along the section (2 n_section, from ψ = 0 at the
+    /// tread counter-clockwise, or from −section_refine_deg when graded), radians.
+    fn section_psi(&self) -> Vec<f64> {
+        let na = self.n_section;
+        let corners: Vec<f64> = if self.section_refine_n == 0 {
+            (0..=na).map(|e| std::f64::consts::TAU * e as f64 / na as f64).collect()
+        } else {
+            let (p, m) = (self.section_refine_deg.to_radians(), self.section_refine_n);
+            let rest = na - m;
+            (0..=na)
+                .map(|e| {
+                    if e <= m {
+                        -p + 2.0 * p * e as f64 / m as f64
+                    } else {
+                        p + (std::f64::consts::TAU - 2.0 * p) * (e - m) as f64 / rest as f64
+                    }
+                })
+                .collect()
+        };
+        let mut psi = Vec::with_capacity(2 * na);
+        for e in 0..na {
+            psi.push(corners[e]);
+            psi.push(0.5 * (corners[e] + corners[e + 1]));
+        }
+        psi
     }
 
     pub fn material(&self) -> Material {
@@ -269,10 +333,11 @@ impl TorusParams {
         let mut rim = Vec::with_capacity(nj * nk);
         let mut tread = Vec::with_capacity(nj * nk);
         let eps = 1e-9;
-        for j in 0..nj {
+        let psis = self.section_psi();
+        for &psi in psis.iter().take(nj) {
             // ψ = 0 at the tread (outermost point), counter-clockwise in (r, z).
-            let psi = std::f64::consts::TAU * j as f64 / nj as f64;
             let (s, c) = psi.sin_cos();
+            let psi = psi.rem_euclid(std::f64::consts::TAU);
             let dpi = (psi - std::f64::consts::PI).abs().to_degrees();
             let dtread = psi.to_degrees().min(360.0 - psi.to_degrees());
             for k in 0..nk {
@@ -436,6 +501,68 @@ impl SectionParams {
     }
 }
 
+/// Grid angles (2 n corners and midpoints, in [0, 2π), in grid order) of a circle of `n`
+/// elements refined about `centre`: `n_fine` equal elements within ±`half`, and on each side
+/// `(n − n_fine)/2` elements whose sizes grow geometrically by `growth` from the fine size up
+/// to a cap, chosen (bisection) so that the circle closes. The midpoint of an element is the
+/// mean of its corner angles. The layout is symmetric about `centre`.
+pub fn graded_circle(n: usize, centre: f64, half: f64, n_fine: usize, growth: f64) -> Result<Vec<f64>, String> {
+    use std::f64::consts::{PI, TAU};
+    if !(half.is_finite() && half > 0.0 && half < PI) {
+        return Err(format!("refined half-angle must lie in (0, 180) degrees, got {}", half.to_degrees()));
+    }
+    if n_fine == 0 || n_fine >= n || (n - n_fine) % 2 != 0 {
+        return Err(format!("refine_n = {n_fine} must lie in 1..n_circ = {n} and leave an even number of elements outside the refined zone"));
+    }
+    if !(growth.is_finite() && growth > 1.0 && growth <= 3.0) {
+        return Err(format!("refine_growth must lie in (1, 3], got {growth}"));
+    }
+    let hf = 2.0 * half / n_fine as f64;
+    let side = (n - n_fine) / 2;
+    let arc = PI - half;
+    let sizes = |cap: f64| -> Vec<f64> { (1..=side).map(|k| hf * growth.powi(k as i32).min(cap)).collect() };
+    let total = |cap: f64| sizes(cap).iter().sum::<f64>();
+    let cap_max = growth.powi(side as i32);
+    if total(cap_max) < arc {
+        return Err(format!(
+            "{side} elements per side growing by {growth} from {:.3}° cannot close the circle: raise n_circ or refine_growth",
+            hf.to_degrees()
+        ));
+    }
+    let (mut lo, mut hi) = (0.0, cap_max);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if total(mid) < arc {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let cap = 0.5 * (lo + hi);
+    if cap < 1.0 {
+        return Err(format!(
+            "the refined zone ({n_fine} elements of {:.3}°) is coarser than the rest of the circle: lower refine_n or refine_deg",
+            hf.to_degrees()
+        ));
+    }
+    let s = sizes(cap);
+    // From the refined zone's leading edge counter-clockwise: one side outwards, the other
+    // side inwards, then the refined zone.
+    let mut el: Vec<f64> = s.clone();
+    el.extend(s.iter().rev());
+    el.extend(std::iter::repeat(hf).take(n_fine));
+    let scale = TAU / el.iter().sum::<f64>(); // round-off of the bisection
+    let mut grid = Vec::with_capacity(2 * n);
+    let mut b = centre + half;
+    for h in el {
+        let h = h * scale;
+        grid.push(b.rem_euclid(TAU));
+        grid.push((b + 0.5 * h).rem_euclid(TAU));
+        b += h;
+    }
+    Ok(grid)
+}
+
 /// What the importer needs to know about a generated mesh (written beside the deck as
 /// `JOB.revolve.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -444,6 +571,11 @@ pub struct RevolveInfo {
     pub description: String,
     /// Points around the wheel on a full circumferential line (2 n_circ).
     pub n_theta: usize,
+    /// Angles of the circumferential grid points (n_theta, grid order, in [0, 2π)) of a graded
+    /// mesh; absent when uniform (θ_i = 2π i / n_theta). A line's nodes are numbered in grid
+    /// order, which need not be increasing θ: the importer sorts each line by angle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_rad: Option<Vec<f64>>,
     /// Section grid points that carry nodes (every one; lines at odd grid indices have
     /// `n_theta / 2` nodes).
     pub section: Vec<SectionNode>,
@@ -513,9 +645,26 @@ fn write_list(out: &mut String, ids: &[usize]) {
     }
 }
 
-/// Build the deck for a section revolved `n_circ` times.
+/// Build the deck for a section revolved `n_circ` times, uniformly.
 pub fn build_deck(sec: &SectionGrid, n_circ: usize, steps: &StepParams, description: &str) -> Result<Deck, CalculixError> {
+    build_deck_graded(sec, n_circ, None, steps, description)
+}
+
+/// Build the deck for a section revolved `n_circ` times; `theta_grid` (2 n_circ angles, from
+/// [`graded_circle`]) places the circumferential grid points of a graded mesh.
+pub fn build_deck_graded(
+    sec: &SectionGrid,
+    n_circ: usize,
+    theta_grid: Option<&[f64]>,
+    steps: &StepParams,
+    description: &str,
+) -> Result<Deck, CalculixError> {
     let bad = |m: String| CalculixError::Deck(m);
+    if let Some(t) = theta_grid {
+        if t.len() != 2 * n_circ {
+            return Err(bad(format!("{} circumferential grid angles for {n_circ} elements (need {})", t.len(), 2 * n_circ)));
+        }
+    }
     if steps.modes == 0 || steps.modes > 5000 {
         return Err(bad(format!("modes {} must lie in 1..=5000", steps.modes)));
     }
@@ -524,7 +673,10 @@ pub fn build_deck(sec: &SectionGrid, n_circ: usize, steps: &StepParams, descript
     }
     let ni = 2 * n_circ;
     let (nj, nk) = (sec.n_j(), sec.n_k());
-    let theta = |i: usize| std::f64::consts::TAU * (i % ni) as f64 / ni as f64;
+    let theta = |i: usize| match theta_grid {
+        Some(t) => t[i % ni],
+        None => std::f64::consts::TAU * (i % ni) as f64 / ni as f64,
+    };
     // Node numbering: line by line (section grid point), consecutive in θ.
     let mut first = vec![0usize; nj * nk];
     let mut stride = vec![0usize; nj * nk];
@@ -739,6 +891,7 @@ pub fn build_deck(sec: &SectionGrid, n_circ: usize, steps: &StepParams, descript
         format: "rolltyre-revolve".into(),
         description: description.to_string(),
         n_theta: ni,
+        theta_rad: theta_grid.map(|t| t.to_vec()),
         section,
         n_tyre_nodes: n_tyre,
         ground_nodes,
@@ -777,4 +930,71 @@ pub fn write_deck(deck: &Deck, path: &Path) -> Result<(), CalculixError> {
     let text = serde_json::to_vec_pretty(&deck.info).expect("revolve info serialises");
     crate::fsutil::atomic_write(&j, &text).map_err(|e| io(&j, e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::TAU;
+
+    #[test]
+    fn graded_circle_closes_refines_the_zone_and_grows_geometrically() {
+        let centre = -90f64.to_radians();
+        let g = graded_circle(64, centre, 12f64.to_radians(), 24, 1.25).unwrap();
+        assert_eq!(g.len(), 128);
+        let mut corners: Vec<f64> = g.iter().step_by(2).cloned().collect();
+        corners.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let h: Vec<f64> = (0..64).map(|e| if e + 1 < 64 { corners[e + 1] - corners[e] } else { corners[0] + TAU - corners[e] }).collect();
+        let total: f64 = h.iter().sum();
+        assert!((total - TAU).abs() < 1e-12, "closes: {total}");
+        // Exactly 24 elements of 1° inside ±12° of the bottom.
+        let inside: Vec<f64> = (0..64)
+            .filter(|&e| {
+                let mid = corners[e] + 0.5 * h[e] - centre;
+                (mid + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI < 12f64.to_radians()
+                    && (mid + std::f64::consts::PI).rem_euclid(TAU) - std::f64::consts::PI > -12f64.to_radians()
+            })
+            .map(|e| h[e])
+            .collect();
+        assert_eq!(inside.len(), 24);
+        assert!(inside.iter().all(|x| (x.to_degrees() - 1.0).abs() < 1e-9));
+        // Neighbouring elements differ by at most the growth factor.
+        for e in 0..64 {
+            let r = h[(e + 1) % 64] / h[e];
+            assert!(r <= 1.25 + 1e-9 && r >= 1.0 / 1.25 - 1e-9, "size ratio {r} at element {e}");
+        }
+        // Symmetric about the bottom: the corner angles mirror about θ = −90°.
+        for c in &corners {
+            let m = (2.0 * centre - c).rem_euclid(TAU);
+            assert!(corners.iter().any(|d| (d - m).abs() < 1e-9 || (d - m).abs() > TAU - 1e-9), "corner {c} has no mirror");
+        }
+        // Midpoints halve their elements.
+        for e in 0..64 {
+            let (a, m, b) = (g[2 * e], g[2 * e + 1], g[(2 * e + 2) % 128]);
+            let (dm, db) = ((m - a).rem_euclid(TAU), (b - a).rem_euclid(TAU));
+            assert!((dm - 0.5 * db).abs() < 1e-12);
+        }
+        assert!(graded_circle(24, centre, 12f64.to_radians(), 8, 1.1).unwrap_err().contains("cannot close"));
+        assert!(graded_circle(64, centre, 12f64.to_radians(), 25, 1.25).unwrap_err().contains("even"));
+    }
+
+    #[test]
+    fn graded_section_keeps_the_rim_band_and_puts_the_fine_rows_on_the_tread() {
+        let t = TorusParams { n_section: 23, section_refine_deg: 22.5, section_refine_n: 9, ..Default::default() };
+        t.check().unwrap();
+        let s = t.section();
+        let nk = s.n_k();
+        // Rim band ±22.5° about the innermost point: the same grid points as the uniform 16-mesh
+        // (corners at 157.5°, 180°, 202.5° and their midpoints): 5 along × all levels.
+        let rim_along = (0..s.n_j()).filter(|&j| s.rim[s.index(j, 0)]).count();
+        assert_eq!(rim_along, 5);
+        // Tread rows: 10 fine corners within ±22.5° of the tread centre, 5° apart.
+        let z: Vec<f64> = (0..s.n_j())
+            .step_by(2)
+            .map(|j| s.points[s.index(j, nk - 1)])
+            .filter(|p| p[0] > 0.2 && p[1].abs() < 0.1 * 0.39)
+            .map(|p| p[1])
+            .collect();
+        assert_eq!(z.len(), 10, "{z:?}");
+    }
 }

@@ -62,6 +62,11 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
     if info.format != "rolltyre-revolve" || info.n_theta < 3 || info.n_theta % 2 != 0 {
         return Err(CalculixError::File { path: info_path, message: "not a rolltyre revolve description".into() }.into());
     }
+    if let Some(t) = &info.theta_rad {
+        if t.len() != info.n_theta || t.iter().any(|a| !(a.is_finite() && *a >= 0.0 && *a < std::f64::consts::TAU)) {
+            return Err(CalculixError::File { path: info_path, message: format!("theta_rad: needs n_theta = {} angles in [0, 2π)", info.n_theta) }.into());
+        }
+    }
     let nt = info.n_tyre_nodes;
     // Undeformed nodes and lines from the revolve structure.
     let mut nodes_und = vec![[f64::NAN; 3]; nt];
@@ -80,7 +85,10 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
         let mut th = Vec::with_capacity(count);
         for q in 0..count {
             let node = s.first_node - 1 + q;
-            let theta = std::f64::consts::TAU * (q * s.stride) as f64 / info.n_theta as f64;
+            let theta = match &info.theta_rad {
+                Some(t) => t[q * s.stride],
+                None => std::f64::consts::TAU * (q * s.stride) as f64 / info.n_theta as f64,
+            };
             let (sn, cs) = theta.sin_cos();
             nodes_und[node] = [s.r_m * cs, s.r_m * sn, s.z_m];
             ln.push(node);
@@ -92,7 +100,10 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
                 contact.push(ContactCandidate { node, normal: [n[0] * cs, n[0] * sn, n[1]] });
             }
         }
-        lines.push(CircLine { nodes: ln, theta_rad: th });
+        // A graded mesh's grid starts at the refined zone's edge: order each line by angle.
+        let mut order: Vec<usize> = (0..ln.len()).collect();
+        order.sort_by(|&a, &b| th[a].partial_cmp(&th[b]).unwrap());
+        lines.push(CircLine { nodes: order.iter().map(|&q| ln[q]).collect(), theta_rad: order.iter().map(|&q| th[q]).collect() });
     }
     if nodes_und.iter().any(|p| p[0].is_nan()) {
         return Err(CalculixError::File { path: info_path.clone(), message: "the section lines do not cover every tyre node".into() }.into());
