@@ -86,17 +86,16 @@ impl ContactPoints {
             .unwrap();
         let zl = |l: &crate::modal_base::CircLine| base.nodes_undeformed[l.nodes[0]][2];
         rows.sort_by(|a, b| (zl(a) - zc).abs().partial_cmp(&(zl(b) - zc).abs()).unwrap().then(zl(a).partial_cmp(&zl(b)).unwrap()));
-        let dist = |t: f64| ((t + 0.5 * PI).rem_euclid(2.0 * PI) - PI).abs();
+        // Angle from the bottom, in (−π, π].
+        let rel = |t: f64| (t + 1.5 * PI).rem_euclid(2.0 * PI) - PI;
+        let dist = |t: f64| rel(t).abs();
         let mut sel = Vec::with_capacity(n_circ * n_lat);
         let mut angles: Option<Vec<f64>> = None;
         for l in rows.iter().take(n_lat) {
             let mut idx: Vec<usize> = (0..l.nodes.len()).collect();
             idx.sort_by(|&a, &b| dist(l.theta_rad[a]).partial_cmp(&dist(l.theta_rad[b])).unwrap());
             let mut chosen: Vec<usize> = idx[..n_circ].to_vec();
-            chosen.sort_by(|&a, &b| {
-                let (ta, tb) = ((l.theta_rad[a] + 0.5 * PI).rem_euclid(2.0 * PI), (l.theta_rad[b] + 0.5 * PI).rem_euclid(2.0 * PI));
-                ta.partial_cmp(&tb).unwrap()
-            });
+            chosen.sort_by(|&a, &b| rel(l.theta_rad[a]).partial_cmp(&rel(l.theta_rad[b])).unwrap());
             let th: Vec<f64> = chosen.iter().map(|&q| l.theta_rad[q]).collect();
             match &angles {
                 None => angles = Some(th),
