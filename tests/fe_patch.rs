@@ -139,3 +139,82 @@ fn contact_patch_picks_an_exact_grid_nearest_the_bottom() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("contact.patch"), "{err}");
 }
+
+/// Modes grouped into clusters of equal frequency (to 1e-6): degenerate pairs come out of the
+/// eigen-solver in an arbitrary rotation, so only the cluster's subspace is comparable.
+fn clusters(w: &[f64]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut s = 0;
+    for k in 1..=w.len() {
+        if k == w.len() || (w[k] - w[k - 1]).abs() > 1e-6 * w[k - 1] {
+            out.push(s..k);
+            s = k;
+        }
+    }
+    out
+}
+
+#[test]
+fn shipped_torus_base_equals_a_fresh_ccx_run() {
+    use rolltyre::modal_base::{format, load_model, TORUS_COARSE_COMMANDS};
+    let shipped_path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/torus-coarse.npz");
+    let shipped = format::load(&shipped_path).unwrap();
+    let size = std::fs::metadata(&shipped_path).unwrap().len();
+    assert!(size < 2_100_000, "models/torus-coarse.npz is {size} bytes (budget ~2 MB)");
+    // The built-in name is the same base with 2 % modal damping.
+    let builtin = load_model("torus-coarse").unwrap();
+    assert_eq!(builtin.omega_rad_per_s, shipped.omega_rad_per_s);
+    assert_eq!(builtin.damping, rolltyre::modal_base::Damping::Modal { ratio: 0.02 });
+    if !have_ccx() {
+        return;
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fe-fixtures/torus-coarse");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for args in TORUS_COARSE_COMMANDS {
+        let (code, _, err) = run(args, &dir);
+        assert_eq!(code, 0, "{args:?}: {err}");
+    }
+    let fresh = format::load(&dir.join("torus-coarse.npz")).unwrap();
+    // Same layout: nodes, DOFs, lines, contact candidates, rim reactions present, no K.
+    assert_eq!(fresh.dofs, shipped.dofs, "DOF layout differs: regenerate models/torus-coarse.npz (README)");
+    assert_eq!(fresh.nodes.len(), shipped.nodes.len());
+    for (a, b) in fresh.nodes.iter().zip(&shipped.nodes) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() < 1e-9, "deformed node {a:?} vs shipped {b:?}");
+        }
+    }
+    assert_eq!(fresh.lines.len(), shipped.lines.len());
+    for (a, b) in fresh.lines.iter().zip(&shipped.lines) {
+        assert_eq!(a.nodes, b.nodes);
+    }
+    assert_eq!(fresh.contact.len(), shipped.contact.len());
+    assert!(shipped.stiffness.is_none() && shipped.rim_reaction.is_some());
+    // Frequencies to 1e-6 relative.
+    assert_eq!(fresh.n_modes(), shipped.n_modes());
+    for (k, (a, b)) in fresh.omega_rad_per_s.iter().zip(&shipped.omega_rad_per_s).enumerate() {
+        assert!((a - b).abs() < 1e-6 * b, "mode {k}: fresh {a} rad/s, shipped {b} rad/s");
+    }
+    // Mass matrices equal; mode shapes span the same subspaces (per cluster of equal
+    // frequency, the block Φ_shippedᵀ M Φ_fresh is orthogonal).
+    let d = fresh.mass.to_dense();
+    let e = shipped.mass.to_dense();
+    let scale = (0..d.nrows()).map(|i| d[(i, i)].abs()).fold(0.0, f64::max);
+    for i in 0..d.nrows() {
+        for j in 0..d.ncols() {
+            assert!((d[(i, j)] - e[(i, j)]).abs() < 1e-9 * scale, "M[{i},{j}]: fresh {:e}, shipped {:e}", d[(i, j)], e[(i, j)]);
+        }
+    }
+    let cross = shipped.phi.transpose() * fresh.mass.mul_mat(fresh.phi.as_ref());
+    for c in clusters(&shipped.omega_rad_per_s) {
+        let n = c.len();
+        let q = faer::Mat::from_fn(n, n, |i, j| cross[(c.start + i, c.start + j)]);
+        let qtq = q.transpose() * &q;
+        for i in 0..n {
+            for j in 0..n {
+                let expected = if i == j { 1.0 } else { 0.0 };
+                assert!((qtq[(i, j)] - expected).abs() < 1e-5, "modes {c:?}: (ΦₛᵀMΦ_f)ᵀ(ΦₛᵀMΦ_f)[{i},{j}] = {:e}", qtq[(i, j)]);
+            }
+        }
+    }
+}

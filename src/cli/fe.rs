@@ -112,6 +112,10 @@ pub struct ImportArgs {
     /// Keep only the first N modes in the written base (all are checked on import).
     #[arg(long, value_name = "N")]
     pub keep_modes: Option<usize>,
+    /// Leave the stiffness matrix out of the written base (it is only needed by `fe residual`;
+    /// the shipped `models/torus-coarse.npz` is written this way).
+    #[arg(long)]
+    pub no_stiffness: bool,
 }
 
 #[derive(Debug, Args)]
@@ -366,6 +370,9 @@ fn import(a: ImportArgs) -> Result<(), Error> {
             return Err(Error::Usage(format!("--keep-modes {m}: must lie in 1..={} (the job's modes)", base.n_modes())));
         }
         base.truncate_modes(m);
+    }
+    if a.no_stiffness {
+        base.stiffness = None;
     }
     crate::modal_base::format::save(&base, &a.output)?;
     if a.json {

@@ -22,7 +22,7 @@ pub mod ring_fe;
 mod sparse;
 
 pub use classify::{classify_all, classify_mode, line_spectrum, ModeClass, ModeType};
-pub use model_file::{foundation_ring_damping, load_model, load_model_file, BUILTIN_MODELS};
+pub use model_file::{foundation_ring_damping, load_model, load_model_file, BUILTIN_MODELS, TORUS_COARSE_COMMANDS};
 pub use sparse::CsrMatrix;
 
 use faer::Mat;

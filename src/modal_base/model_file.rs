@@ -20,13 +20,28 @@ use super::{format, Damping, ModalBase, ModalBaseError};
 use std::path::Path;
 
 /// Built-in model names, with what they are.
-pub const BUILTIN_MODELS: [(&str, &str); 3] = [
+pub const BUILTIN_MODELS: [(&str, &str); 4] = [
     ("ring-analytic", "radial-only analytic ring modes (paper Sec. 4.1), free, undamped"),
     ("ring-fe", "the paper's FE ring (Table 1): 200 Euler-Bernoulli elements, 100 modes, free, undamped"),
     (
         "ring-fe-foundation",
         "FE ring on an elastic foundation (k_r = 1e6 N/m2, k_t = 5e5 N/m2), Rayleigh alpha_R = 750 1/s (Table 1)",
     ),
+    (
+        "torus-coarse",
+        "the paper's 3D torus (Table 2), inflated, CalculiX 16 x 8 x 1 C3D20R, 20 modes, clamped rim, 2 % modal damping (models/torus-coarse.npz)",
+    ),
+];
+
+/// The shipped CalculiX base of the coarse inflated torus (README: "Shipped 3D base"; the test
+/// `shipped_torus_base_equals_a_fresh_ccx_run` regenerates it).
+pub const TORUS_COARSE_NPZ: &[u8] = include_bytes!("../../models/torus-coarse.npz");
+
+/// The commands that regenerate `models/torus-coarse.npz` (in an empty directory).
+pub const TORUS_COARSE_COMMANDS: [&[&str]; 3] = [
+    &["fe", "torus", "--n-circ", "16", "--n-section", "8", "--n-wall", "1", "--modes", "20", "-o", "torus-coarse.inp"],
+    &["fe", "run", "torus-coarse.inp", "--threads", "1"],
+    &["fe", "import", "torus-coarse", "--no-stiffness", "-o", "torus-coarse.npz"],
 ];
 
 /// The default damping of the ring on its foundation: the paper's Rayleigh α_R = 750 s⁻¹.
@@ -49,6 +64,12 @@ pub fn load_model(spec: &str) -> Result<ModalBase, ModalBaseError> {
         "ring-analytic" => ring_analytic::build(spec, &RingAnalyticParams::default(), Damping::None),
         "ring-fe" => ring_fe::build(spec, &RingFeParams::default(), Damping::None),
         "ring-fe-foundation" => ring_fe::build(spec, &RingFeParams::on_foundation(), foundation_ring_damping()),
+        "torus-coarse" => {
+            let mut b = format::from_bytes(TORUS_COARSE_NPZ, Path::new("models/torus-coarse.npz"))?;
+            b.name = spec.to_string();
+            b.damping = Damping::Modal { ratio: 0.02 };
+            Ok(b)
+        }
         _ => {
             let path = Path::new(spec);
             match path.extension().and_then(|e| e.to_str()) {
