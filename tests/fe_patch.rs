@@ -103,17 +103,20 @@ fn contact_patch_picks_an_exact_grid_nearest_the_bottom() {
     let expected_z = 0.1 * 22.5f64.to_radians().sin(); // outer section radius × sin 22.5°
     assert!((zmax - expected_z).abs() < 1e-9, "outermost row at |z| = {zmax}, expected {expected_z}");
     // Circumferentially: the 12 nodes nearest θ = −90° of each row, 1.5° apart (half an
-    // element of 3°), symmetric about the bottom.
-    let th: Vec<f64> = p.nodes.iter().map(|&n| {
+    // element of 3°), one of them at the bottom: −7.5° … +9° about it (the tie at ±9° goes to
+    // the leading side, x > 0).
+    let mut rel: Vec<f64> = p.nodes.iter().map(|&n| {
         let x = g.nodes_undeformed[n];
-        x[1].atan2(x[0]).to_degrees()
+        x[1].atan2(x[0]).to_degrees() + 90.0
     }).collect();
-    for t in &th {
-        assert!((t + 90.0).abs() < 8.26, "patch node at θ = {t:.3}°: outside ±8.25°");
+    rel.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    rel.dedup_by(|a, b| (*a - *b).abs() < 1e-6);
+    let expected: Vec<f64> = (0..12).map(|j| -7.5 + 1.5 * j as f64).collect();
+    assert_eq!(rel.len(), 12, "{rel:?}");
+    for (r, e) in rel.iter().zip(&expected) {
+        assert!((r - e).abs() < 1e-6, "patch angles {rel:?}, expected {expected:?}");
     }
     let xs: Vec<f64> = p.nodes.iter().map(|&n| g.nodes_undeformed[n][0]).collect();
-    let sum: f64 = xs.iter().sum();
-    assert!(sum.abs() < 1e-9, "patch not symmetric about the bottom: Σx = {sum:e}");
     // Sorted by x (trailing side first), then z.
     for w in xs.windows(2) {
         assert!(w[1] >= w[0] - 1e-12);

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct CampbellArgs {
-    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation), a .toml model file, or a
+    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation, torus-coarse), a .toml model file, or a
     /// saved .npz modal base.
     pub model: String,
     /// Forward speeds, km/h, as START:STOP:COUNT (or one value). Ω = −v / r.

@@ -33,7 +33,7 @@ impl From<MethodArg> for Method {
 /// Model, speed and damping options shared by `frf`, `dispersion` and `green`.
 #[derive(Debug, Args)]
 pub struct SpeedArgs {
-    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation), a .toml model file, or a
+    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation, torus-coarse), a .toml model file, or a
     /// saved .npz modal base.
     pub model: String,
     /// Forward speed, km/h (≥ 0). Ω = −v / r.

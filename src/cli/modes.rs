@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct ModesArgs {
-    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation), a .toml model file, or a
+    /// Built-in model (ring-analytic, ring-fe, ring-fe-foundation, torus-coarse), a .toml model file, or a
     /// saved .npz modal base.
     pub model: String,
     /// Print JSON instead of a table.

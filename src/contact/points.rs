@@ -55,7 +55,7 @@ impl ContactPoints {
     /// most nodes: on a C3D20R revolve the lines through element corners, which carry a node at
     /// every circumferential grid point) nearest the tread centre (the lateral position of the
     /// lowest candidate), and on each the `n_circ` nodes nearest the bottom (θ = −90° in the
-    /// undeformed mesh). Refused when the base has fewer such lines or nodes, or when a line's
+    /// undeformed mesh; a tie goes to the leading side, x > 0). Refused when the base has fewer such lines or nodes, or when a line's
     /// chosen nodes do not sit at the same angles as the others' (no rectangular patch).
     pub fn patch(base: &ModalBase, n_circ: usize, n_lat: usize) -> Result<ContactPoints, ContactError> {
         use std::f64::consts::PI;
@@ -93,7 +93,16 @@ impl ContactPoints {
         let mut angles: Option<Vec<f64>> = None;
         for l in rows.iter().take(n_lat) {
             let mut idx: Vec<usize> = (0..l.nodes.len()).collect();
-            idx.sort_by(|&a, &b| dist(l.theta_rad[a]).partial_cmp(&dist(l.theta_rad[b])).unwrap());
+            // Nearest first; a tie (an even count about a node at the bottom) goes to the
+            // leading side (θ > −90°, x > 0).
+            idx.sort_by(|&a, &b| {
+                let (da, db) = (dist(l.theta_rad[a]), dist(l.theta_rad[b]));
+                if (da - db).abs() <= 1e-9 {
+                    rel(l.theta_rad[b]).partial_cmp(&rel(l.theta_rad[a])).unwrap()
+                } else {
+                    da.partial_cmp(&db).unwrap()
+                }
+            });
             let mut chosen: Vec<usize> = idx[..n_circ].to_vec();
             chosen.sort_by(|&a, &b| rel(l.theta_rad[a]).partial_cmp(&rel(l.theta_rad[b])).unwrap());
             let th: Vec<f64> = chosen.iter().map(|&q| l.theta_rad[q]).collect();

@@ -13,8 +13,8 @@ use std::path::{Path, PathBuf};
 /// The embedded default scenario: the main job of `rolltyre simulate` with no file.
 pub const DEFAULT_SCENARIO: &str = r#"# rolltyre scenario (TOML). Units are in the names; every field is documented here.
 
-# Tyre: a built-in model (ring-fe-foundation, ring-analytic, ring-fe), a model .toml file or a
-# saved .npz modal base (paths relative to this file).
+# Tyre: a built-in model (ring-fe-foundation, ring-analytic, ring-fe, torus-coarse), a model
+# .toml file or a saved .npz modal base (paths relative to this file).
 tyre = "ring-fe-foundation"
 # Eulerian derivative: "inertial" (default, Coriolis and centrifugal terms kept) or "paper".
 formulation = "inertial"
