@@ -28,7 +28,7 @@ fn fixture_dir() -> PathBuf {
 
 /// Generate, run and import one job; returns (job stem, base, import report). The bulky ccx
 /// outputs are deleted after the import (the temporary directory outlives the statics).
-fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
+pub(crate) fn job(name: &str, args: &[&str]) -> (PathBuf, ModalBase, serde_json::Value) {
     let dir = fixture_dir();
     let inp = format!("{name}.inp");
     // The fixture directory is reused by every run: overwrite (--force).
@@ -204,7 +204,7 @@ fn mode_classes_are_stable_between_two_mesh_densities() {
 }
 
 /// Half the split of the pair (k, k+1) at spin Ω (rad/s), Hz, and the mean shift.
-fn pair_split(base: &ModalBase, f: Formulation, k: usize, omega: f64) -> (f64, f64) {
+pub(crate) fn pair_split(base: &ModalBase, f: Formulation, k: usize, omega: f64) -> (f64, f64) {
     let model = RotatingModel::new(base, f, &rolltyre::modal_base::Damping::None, DerivativeMethod::Auto).unwrap();
     let v_kmh = omega.abs() * model.rolling_radius_m * 3.6;
     let d = campbell(base, &model, &[v_kmh]).unwrap();

@@ -9,3 +9,4 @@ mod mcap;
 mod fe;
 mod robustness;
 mod residual;
+mod fe_patch;

@@ -22,7 +22,10 @@ pub mod ring_fe;
 mod sparse;
 
 pub use classify::{classify_all, classify_mode, line_spectrum, ModeClass, ModeType};
-pub use model_file::{foundation_ring_damping, load_model, load_model_file, parse_model_file, ModelSpec, RingSpec, BUILTIN_MODELS};
+pub use model_file::{
+    foundation_ring_damping, load_model, load_model_file, parse_model_file, ModelSpec, RingSpec, BUILTIN_MODELS,
+    TORUS_COARSE_COMMANDS,
+};
 pub use sparse::CsrMatrix;
 
 use faer::Mat;
@@ -235,6 +238,19 @@ impl ModalBase {
     /// Number of kept modes m.
     pub fn n_modes(&self) -> usize {
         self.phi.ncols()
+    }
+
+    /// Keep the first `m` modes (frequencies, shapes and rim reactions); `m` ≥ the base's
+    /// count keeps everything.
+    pub fn truncate_modes(&mut self, m: usize) {
+        if m >= self.n_modes() {
+            return;
+        }
+        self.omega_rad_per_s.truncate(m);
+        self.phi = self.phi.subcols(0, m).to_owned();
+        if let Some(r) = &self.rim_reaction {
+            self.rim_reaction = Some(r.subcols(0, m).to_owned());
+        }
     }
 
     /// Number of degrees of freedom.
