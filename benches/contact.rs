@@ -45,21 +45,12 @@ fn main() {
             // 300 modes reach ~22 kHz at speed: the time step must resolve them.
             sets.push("sample_rate_hz=50000".into());
         }
-        let sc = Scenario::default_with(&sets).unwrap();
-        let t0 = std::time::Instant::now();
-        let sim = Simulation::prepare(sc).unwrap();
-        let prep = t0.elapsed().as_secs_f64();
-        let c0 = thread_cpu_s();
-        let out = sim.run(None, |_| {}).unwrap();
-        let cpu = thread_cpu_s() - c0;
-        let simulated = out.records.len() as f64 * sim.dt_s;
+        let t = timed_run(&sets);
         println!(
-            "contact/{path} {label}: {} points, {:.0} Hz, {simulated} s simulated in {:.3} s wall, {cpu:.3} s CPU (prepare {prep:.2} s): real-time factor {:.1} (wall), {:.1} (CPU)",
-            sim.points.len(),
-            1.0 / sim.dt_s,
-            out.wall_s,
-            simulated / out.wall_s,
-            simulated / cpu
+            "contact/{path} {label}: {} points, {:.0} Hz, {} s simulated in {:.3} s wall, {:.3} s CPU (prepare {:.2} s): real-time factor {:.1} (wall), {:.1} (CPU)",
+            t.points, t.rate_hz, t.simulated_s, t.wall_s, t.cpu_s, t.prepare_s,
+            t.simulated_s / t.wall_s,
+            t.simulated_s / t.cpu_s
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
@@ -110,25 +101,48 @@ fn bench_3d(path: &str, quick: bool) {
             "load_n=3000.0".into(),
             "damping={ kind = \"modal\", ratio = 0.02 }".into(),
         ];
-        let sc = Scenario::default_with(&sets).unwrap();
-        let t0 = std::time::Instant::now();
-        let sim = Simulation::prepare(sc).unwrap();
-        let prep = t0.elapsed().as_secs_f64();
-        let c0 = thread_cpu_s();
-        let out = sim.run(None, |_| {}).unwrap();
-        let cpu = thread_cpu_s() - c0;
-        let simulated = out.records.len() as f64 * sim.dt_s;
-        let steps = out.records.len();
+        let t = timed_run(&sets);
         println!(
-            "contact/3d/modal {m} modes (to {fmax:.0} Hz): {} points ({nc} × {nl}), {:.0} Hz, {simulated:.3} s simulated in {:.3} s wall, {cpu:.3} s CPU (prepare {prep:.2} s): real-time factor {:.2} (wall), {:.2} (CPU); {:.1} µs CPU per step",
-            sim.points.len(),
-            1.0 / sim.dt_s,
-            out.wall_s,
-            simulated / out.wall_s,
-            simulated / cpu,
-            1e6 * cpu / steps as f64
+            "contact/3d/modal {m} modes (to {fmax:.0} Hz): {} points ({nc} × {nl}), {:.0} Hz, {:.3} s simulated in {:.3} s wall, {:.3} s CPU (prepare {:.2} s): real-time factor {:.2} (wall), {:.2} (CPU); {:.1} µs CPU per step",
+            t.points, t.rate_hz, t.simulated_s, t.wall_s, t.cpu_s, t.prepare_s,
+            t.simulated_s / t.wall_s,
+            t.simulated_s / t.cpu_s,
+            1e6 * t.cpu_s / t.steps as f64
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+}
+
+/// What one timed case measured.
+struct Timing {
+    points: usize,
+    rate_hz: f64,
+    steps: usize,
+    simulated_s: f64,
+    prepare_s: f64,
+    wall_s: f64,
+    cpu_s: f64,
+}
+
+/// Prepare and run the default scenario with `sets`, timing the run by wall clock and by the
+/// thread's CPU time.
+fn timed_run(sets: &[String]) -> Timing {
+    let sc = Scenario::default_with(sets).unwrap();
+    let t0 = std::time::Instant::now();
+    let sim = Simulation::prepare(sc).unwrap();
+    let prepare_s = t0.elapsed().as_secs_f64();
+    let c0 = thread_cpu_s();
+    let out = sim.run(None, |_| {}).unwrap();
+    let cpu_s = thread_cpu_s() - c0;
+    let steps = out.records.len();
+    Timing {
+        points: sim.points.len(),
+        rate_hz: 1.0 / sim.dt_s,
+        steps,
+        simulated_s: steps as f64 * sim.dt_s,
+        prepare_s,
+        wall_s: out.wall_s,
+        cpu_s,
     }
 }
 
