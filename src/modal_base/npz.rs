@@ -209,8 +209,9 @@ pub fn parse_npy(b: &[u8]) -> Result<NpyArray, String> {
     };
     let fortran = field("fortran_order")?.starts_with("True");
     let shape_s = field("shape")?;
-    let close = shape_s.find(')').ok_or("bad shape in .npy header")?;
-    let shape: Vec<usize> = shape_s[1..close]
+    let inner = shape_s.strip_prefix('(').ok_or("bad shape in .npy header: expected a tuple '(…)'")?;
+    let close = inner.find(')').ok_or("bad shape in .npy header: no closing ')'")?;
+    let shape: Vec<usize> = inner[..close]
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -275,5 +276,20 @@ mod tests {
         b.extend_from_slice(&[0u8; 8]);
         let e = parse_npy(&b).unwrap_err();
         assert!(e.contains("needs"), "{e}");
+    }
+
+    /// A shape that is not a tuple (found by the modal_base fuzz target: `'shape': )` once
+    /// sliced `[1..0]` and panicked) is an error.
+    #[test]
+    fn shape_that_is_not_a_tuple_is_an_error() {
+        for shape in [")", "", "(", "3,", "(3", ") (3,)"] {
+            let hdr = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}}}");
+            let mut b = b"\x93NUMPY\x01\x00".to_vec();
+            b.extend_from_slice(&(hdr.len() as u16).to_le_bytes());
+            b.extend_from_slice(hdr.as_bytes());
+            b.extend_from_slice(&[0u8; 24]);
+            let e = parse_npy(&b).unwrap_err();
+            assert!(e.contains("shape"), "shape {shape:?}: {e}");
+        }
     }
 }
