@@ -238,12 +238,8 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
 }
 
 fn apply_steps(mut s: StepParams, a: &StepArgs) -> Result<StepParams, Error> {
-    if let Some(p) = a.pressure_pa {
-        s.pressure_pa = p;
-    }
-    if let Some(m) = a.modes {
-        s.modes = m;
-    }
+    override_with(&mut s.pressure_pa, a.pressure_pa);
+    override_with(&mut s.modes, a.modes);
     if let Some(d) = a.deflection_mm {
         if !(d.is_finite() && d > 0.0) {
             return Err(Error::Usage(format!("--deflection-mm {d}: must be a finite number > 0")));
@@ -270,6 +266,13 @@ fn write(deck: &deck::Deck, out: &Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// `*dst = v` when the option was given.
+fn override_with<T>(dst: &mut T, v: Option<T>) {
+    if let Some(v) = v {
+        *dst = v;
+    }
+}
+
 fn torus(a: TorusArgs) -> Result<(), Error> {
     let file: TorusFile = match &a.params {
         Some(p) => read_toml(p)?,
@@ -277,30 +280,15 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
     };
     let src = a.params.clone().unwrap_or_else(|| PathBuf::from("--params"));
     let mut t = file.torus.unwrap_or_default();
-    if let Some(n) = a.n_circ {
-        t.n_circ = n;
-    }
-    if let Some(n) = a.n_section {
-        t.n_section = n;
-    }
-    if let Some(n) = a.n_wall {
-        t.n_wall = n;
-    }
-    if let Some(v) = a.refine_deg {
-        t.refine_deg = v;
-    }
-    if let Some(v) = a.refine_n {
-        t.refine_n = v;
-    }
-    if let Some(v) = a.refine_growth {
-        t.refine_growth = v;
-    }
-    if let Some(v) = a.section_refine_deg {
-        t.section_refine_deg = v;
-    }
-    if let Some(v) = a.section_refine_n {
-        t.section_refine_n = v;
-    }
+    // Command-line values override the parameter file's.
+    override_with(&mut t.n_circ, a.n_circ);
+    override_with(&mut t.n_section, a.n_section);
+    override_with(&mut t.n_wall, a.n_wall);
+    override_with(&mut t.refine_deg, a.refine_deg);
+    override_with(&mut t.refine_n, a.refine_n);
+    override_with(&mut t.refine_growth, a.refine_growth);
+    override_with(&mut t.section_refine_deg, a.section_refine_deg);
+    override_with(&mut t.section_refine_n, a.section_refine_n);
     t.check().map_err(|(field, message)| cerr(CalculixError::Params { path: src.clone(), field: format!("torus.{field}"), message }))?;
     let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
     let desc = format!(

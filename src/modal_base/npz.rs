@@ -266,14 +266,19 @@ mod tests {
         }
     }
 
-    #[test]
-    fn huge_claimed_shape_is_refused_before_allocation() {
-        // A header that claims 10¹² doubles over an 8-byte body.
-        let hdr = "{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000,), }";
+    /// A version-1 `.npy` payload with header text `hdr` and `body` zero bytes.
+    fn npy_with_header(hdr: &str, body: usize) -> Vec<u8> {
         let mut b = b"\x93NUMPY\x01\x00".to_vec();
         b.extend_from_slice(&(hdr.len() as u16).to_le_bytes());
         b.extend_from_slice(hdr.as_bytes());
-        b.extend_from_slice(&[0u8; 8]);
+        b.resize(b.len() + body, 0);
+        b
+    }
+
+    #[test]
+    fn huge_claimed_shape_is_refused_before_allocation() {
+        // A header that claims 10¹² doubles over an 8-byte body.
+        let b = npy_with_header("{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000,), }", 8);
         let e = parse_npy(&b).unwrap_err();
         assert!(e.contains("needs"), "{e}");
     }
@@ -283,11 +288,7 @@ mod tests {
     #[test]
     fn shape_that_is_not_a_tuple_is_an_error() {
         for shape in [")", "", "(", "3,", "(3", ") (3,)"] {
-            let hdr = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}}}");
-            let mut b = b"\x93NUMPY\x01\x00".to_vec();
-            b.extend_from_slice(&(hdr.len() as u16).to_le_bytes());
-            b.extend_from_slice(hdr.as_bytes());
-            b.extend_from_slice(&[0u8; 24]);
+            let b = npy_with_header(&format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}}}"), 24);
             let e = parse_npy(&b).unwrap_err();
             assert!(e.contains("shape"), "shape {shape:?}: {e}");
         }
