@@ -291,7 +291,7 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
     override_with(&mut t.section_refine_n, a.section_refine_n);
     t.check().map_err(|(field, message)| cerr(CalculixError::Params { path: src.clone(), field: format!("torus.{field}"), message }))?;
     let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
-    let desc = format!(
+    let mut desc = format!(
         "torus R = {} m, section r = {} m, wall {} m, E = {:e} Pa, nu = {}, rho = {} kg/m3, {} x {} x {} C3D20R, p = {:e} Pa{}",
         t.outer_radius_m,
         t.section_radius_m,
@@ -305,7 +305,6 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
         steps.pressure_pa,
         steps.ground.as_ref().map(|g| format!(", ground deflection {} mm", g.deflection_m * 1e3)).unwrap_or_default()
     );
-    let mut desc = desc;
     if t.refine_n > 0 {
         desc.push_str(&format!(", {} elements in +-{} deg of the bottom (growth {})", t.refine_n, t.refine_deg, t.refine_growth));
     }

@@ -31,18 +31,24 @@ pub struct ContactPoints {
     pub dofs: Vec<(usize, f64)>,
 }
 
+/// The y component of the unit outward normal `n` (the weight of a radial DOF in the vertical
+/// displacement); `None` for a zero normal.
+fn normal_y(n: &[f64; 3]) -> Option<f64> {
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    (len != 0.0).then(|| n[1] / len)
+}
+
 impl ContactPoints {
     /// Candidates whose outward normal lies within `half_width_rad` of straight down (−y).
     pub fn window(base: &ModalBase, half_width_rad: f64) -> Result<ContactPoints, ContactError> {
         let cos_lim = half_width_rad.cos();
         let mut sel: Vec<(f64, usize, f64)> = Vec::new(); // (x, node, y-weight of a radial DOF)
         for c in &base.contact {
-            let n = c.normal;
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if len == 0.0 || -n[1] / len < cos_lim - 1e-12 {
+            let Some(ny) = normal_y(&c.normal) else { continue };
+            if -ny < cos_lim - 1e-12 {
                 continue;
             }
-            sel.push((base.nodes[c.node][0], c.node, n[1] / len));
+            sel.push((base.nodes[c.node][0], c.node, ny));
         }
         if sel.is_empty() {
             return Err(ContactError::Invalid(format!(
@@ -119,9 +125,7 @@ impl ContactPoints {
             }
             for q in chosen {
                 let node = l.nodes[q];
-                let n = normal[node].unwrap();
-                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-                sel.push((base.nodes[node][0], node, n[1] / len.max(f64::MIN_POSITIVE)));
+                sel.push((base.nodes[node][0], node, normal[node].as_ref().and_then(normal_y).unwrap_or(0.0)));
             }
         }
         Self::from_selection(base, sel)
