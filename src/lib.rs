@@ -42,6 +42,7 @@
 #![allow(non_snake_case)]
 #![allow(clippy::needless_range_loop)]
 
+pub mod api;
 pub mod cli;
 pub mod contact;
 pub mod error;
@@ -54,6 +55,7 @@ pub mod modal_base;
 pub mod output;
 pub mod road;
 pub mod rotation;
+pub mod sweep;
 pub mod units;
 
 pub use error::Error;

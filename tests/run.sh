@@ -32,3 +32,21 @@ fi
 
 export ROLLTYRE_PYTHON="$PWD/.venv/bin/python"
 cargo test "$@"
+
+# ---- The Python package (python/, docs/python.md) -------------------------------------------
+# Kept apart from the lines above (other developers edit those). Builds the extension module
+# rolltyre._native with maturin in place (python/rolltyre/, nothing installed into .venv but
+# the tools), in the same target/ directory and dev profile as `cargo test` above, so the
+# rolltyre crate and its dependencies are not built twice; then runs its pytest suite, which
+# compares the API with the CLI binary cargo test built. Installs the tools into .venv when
+# missing: maturin, pytest, pandas (Result.to_pandas) and distributed (a local Dask cluster).
+py_api_pkgs=(maturin==1.16.0 pytest==9.2.0 pandas==3.1.2 distributed==2026.11.0)
+if [[ ! -x .venv/bin/maturin ]] || ! .venv/bin/python -c 'import pytest, pandas, distributed' >/dev/null 2>&1; then
+  echo "tests/run.sh: installing ${py_api_pkgs[*]} into .venv"
+  .venv/bin/pip install -q --disable-pip-version-check "${py_api_pkgs[@]}"
+fi
+py_t0=$(date +%s)
+VIRTUAL_ENV="$PWD/.venv" .venv/bin/maturin develop --skip-install --profile dev -m python/Cargo.toml
+echo "tests/run.sh: Python extension built in $(($(date +%s) - py_t0)) s (after cargo test, same target/)"
+ROLLTYRE_BIN="$PWD/target/debug/rolltyre" PYTHONPATH="$PWD/python" .venv/bin/python -m pytest -q -p no:cacheprovider python/tests
+# ---- end of the Python package's block ------------------------------------------------------

@@ -28,9 +28,25 @@ impl Drop for TempDir {
     }
 }
 
-/// The `rolltyre` binary built for these tests.
+/// The scheduler variables `rolltyre sweep` reads for its shard (array jobs).
+pub const SCHEDULER_VARS: &[&str] = &[
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_STEP",
+    "SLURM_ARRAY_TASK_COUNT",
+    "JOB_COMPLETION_INDEX",
+    "AWS_BATCH_JOB_ARRAY_INDEX",
+    "AWS_BATCH_JOB_ARRAY_SIZE",
+];
+
+/// The `rolltyre` binary built for these tests, without the scheduler variables (so that
+/// tests run inside an array job do not shard their sweeps).
 pub fn rolltyre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rolltyre"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rolltyre"));
+    for v in SCHEDULER_VARS {
+        c.env_remove(v);
+    }
+    c
 }
 
 /// Run the binary; returns (exit code, stdout, stderr).

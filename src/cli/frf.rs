@@ -1,12 +1,12 @@
 //! `rolltyre frf MODEL`: receptance H(ω, Ω) of the rolling tyre (paper Eq. 27, Figs. 5–6).
 
-use super::common::{parse_range, resolve_model, FormulationArg};
+use super::common::{parse_range, FormulationArg};
 use crate::frequency::{contact_node, probe_rows, Direction, DirectReceptance, Method, Poles, Probe};
-use crate::modal_base::{Damping, ModalBase};
+use crate::modal_base::ModalBase;
 use crate::output::frequency_plots;
 use crate::output::{write_csv, CsvTable};
-use crate::rotation::{DerivativeMethod, RotatingModel};
-use crate::units::{hz_to_rad_per_s, kmh_to_m_per_s, spin_rad_per_s, TWO_PI};
+
+use crate::units::{hz_to_rad_per_s, TWO_PI};
 use crate::Error;
 use clap::Args;
 use faer::{c64, Mat};
@@ -51,39 +51,11 @@ pub struct SpeedArgs {
 }
 
 /// A loaded model at one speed.
-pub(super) struct Setup {
-    pub base: ModalBase,
-    pub model: RotatingModel,
-    /// Ω, rad/s.
-    pub omega: f64,
-    pub speed_kmh: f64,
-}
+pub(super) type Setup = crate::api::RollingSetup;
 
 impl SpeedArgs {
-    /// Validate the raw values (before loading anything).
-    fn check(&self) -> Result<Option<Damping>, Error> {
-        if !(self.speed_kmh.is_finite() && self.speed_kmh >= 0.0) {
-            return Err(Error::Usage(format!("--speed-kmh {}: must be a finite number ≥ 0 (forward travel)", self.speed_kmh)));
-        }
-        if let Some(s) = self.spin_rad_per_s {
-            if !s.is_finite() {
-                return Err(Error::Usage(format!("--spin-rad-per-s {s}: must be finite")));
-            }
-        }
-        self.damping.as_deref().map(Damping::parse_cli).transpose().map_err(Error::Usage)
-    }
-
     pub(super) fn setup(&self) -> Result<Setup, Error> {
-        let damping = self.check()?;
-        let base = resolve_model(&self.model)?;
-        let damping = damping.unwrap_or_else(|| base.damping.clone());
-        let model = RotatingModel::new(&base, self.formulation.into(), &damping, DerivativeMethod::Auto)?;
-        let omega = match self.spin_rad_per_s {
-            Some(s) => s,
-            None => spin_rad_per_s(kmh_to_m_per_s(self.speed_kmh), base.rolling_radius_m),
-        };
-        let speed_kmh = -omega * base.rolling_radius_m * 3.6;
-        Ok(Setup { base, model, omega, speed_kmh })
+        crate::api::rolling_setup(&self.model, self.speed_kmh, self.spin_rad_per_s, self.formulation.into(), self.damping.as_deref())
     }
 }
 
@@ -119,21 +91,7 @@ pub struct FrfArgs {
 
 /// Parse NODE:DIR.
 pub(super) fn parse_probe(base: &ModalBase, flag: &str, s: &str) -> Result<(Probe, Direction), Error> {
-    let (node, dir) = s
-        .split_once(':')
-        .ok_or_else(|| Error::Usage(format!("{flag} '{s}': expected NODE:DIR, e.g. 150:radial")))?;
-    let node: usize = node
-        .trim()
-        .parse()
-        .map_err(|_| Error::Usage(format!("{flag} '{s}': node '{node}' is not a whole number ≥ 0")))?;
-    let dir = Direction::parse(dir).ok_or_else(|| {
-        Error::Usage(format!("{flag} '{s}': unknown direction '{dir}' (expected radial, tangential, lateral, x, y or z)"))
-    })?;
-    if node >= base.nodes.len() {
-        return Err(Error::Usage(format!("{flag} '{s}': node {node} out of range (the model has nodes 0..{})", base.nodes.len())));
-    }
-    let p = Probe::along(base, node, dir).map_err(|e| Error::Usage(format!("{flag} '{s}': {e}")))?;
-    Ok((p, dir))
+    crate::frequency::parse_probe_spec(base, flag, s).map_err(Error::Usage)
 }
 
 /// Parse a comma-separated list of positive frequencies.

@@ -1,35 +1,38 @@
 //! `rolltyre sweep [SCENARIO.toml] --speed-kmh 20:120:6 [--road a,b]`: independent runs of one
 //! scenario over speeds × roads, in parallel (rayon), each in its own folder, and one summary
-//! table and plot over all of them.
+//! table and plot over all of them; `--shard I/N` (or a scheduler's array index) does every
+//! N-th run, `--skip-existing` skips the complete ones, `--plan` lists the runs, and
+//! `rolltyre sweep merge DIR...` builds the tables from the runs' folders (`crate::sweep`).
 //!
-//! Every combination is validated before any run starts (a bad road or field is exit code 2,
-//! naming the run); a run that fails numerically does not stop the others: its row says why,
-//! and the sweep exits 1. SIGINT stops every run at its next poll; finished outputs stay and
-//! the table marks the cut runs (exit 130).
+//! Every run of this process is validated before any starts (a bad road or field is exit
+//! code 2, naming the run); a run that fails numerically does not stop the others: its row
+//! says why, and the sweep exits 1. SIGINT stops every run at its next poll; finished outputs
+//! stay and the table marks the cut runs (exit 130).
 
 use super::common::parse_range;
 use super::progress::SimProgress;
 use super::simulate::{install_sigint, io, write_outputs, INTERRUPTED};
 use crate::contact::scenario::Scenario;
 use crate::contact::simulate::Simulation;
-use crate::output::hub::{summarise, Summary};
+use crate::output::hub::summarise;
 use crate::output::mcap::{write_mcap, McapOptions};
-use crate::output::plot::{xy_plot, Series};
-use crate::output::{write_csv, CsvTable};
+use crate::sweep::{plan_id, RunRecord, Shard, Status, RECORD_FILE};
 use crate::Error;
-use clap::Args;
-use plotters::style::RGBColor;
+use clap::{Args, Subcommand};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
     /// Scenario file (TOML); without it the embedded default.
     pub scenario: Option<PathBuf>,
     /// Speeds, km/h: START:STOP:COUNT or one value.
-    #[arg(long = "speed-kmh", value_name = "START:STOP:COUNT")]
-    pub speed_kmh: String,
+    #[arg(long = "speed-kmh", value_name = "START:STOP:COUNT", required = true)]
+    pub speed_kmh: Option<String>,
     /// Roads (comma-separated road files); default: the scenario's own road.
     #[arg(long, value_delimiter = ',')]
     pub road: Vec<PathBuf>,
@@ -42,6 +45,40 @@ pub struct SweepArgs {
     /// Runs at once (default: rayon's, i.e. the number of cores or RAYON_NUM_THREADS).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Do only shard I of N: the runs k with k mod N = I (0-based). Without it, a scheduler's
+    /// array index is used when set (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX,
+    /// AWS_BATCH_JOB_ARRAY_INDEX). A shard writes its runs' folders, not the tables: build them
+    /// with `rolltyre sweep merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// The number of shards when the index comes from the environment (needed for
+    /// Kubernetes' JOB_COMPLETION_INDEX; overrides SLURM_ARRAY_TASK_COUNT / AWS_BATCH_JOB_ARRAY_SIZE).
+    #[arg(long, value_name = "N", conflicts_with = "shard")]
+    pub shard_count: Option<usize>,
+    /// Skip the runs already complete in the output directory (their `run.json` says ok) and
+    /// redo the others in place: retries are idempotent.
+    #[arg(long)]
+    pub skip_existing: bool,
+    /// Print the runs (of this shard) as JSON lines and exit, without running anything.
+    #[arg(long)]
+    pub plan: bool,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Build `sweep.csv`, `sweep.json` and `sweep.png` from the run folders under DIR...
+    /// (the output directories of a sweep's shards; every run must be there).
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Output directories of the shards (each holds one folder per run).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the tables; default: the first DIR.
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
 }
 
 /// One run of the sweep.
@@ -52,19 +89,17 @@ struct Case {
     scenario: Scenario,
 }
 
-/// What became of a run.
-enum Outcome {
-    Done(Box<Summary>),
-    Failed(String),
-}
-
 fn road_label(p: &Path) -> String {
     let name = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string());
     name.trim_end_matches(".toml").trim_end_matches(".road").trim_end_matches(".csv").trim_end_matches(".crg").to_string()
 }
 
 pub fn run(a: SweepArgs) -> Result<(), Error> {
-    let speeds = parse_range("--speed-kmh", &a.speed_kmh)?;
+    if let Some(SweepCommand::Merge(m)) = a.command {
+        return run_merge(m);
+    }
+    let speed_arg = a.speed_kmh.clone().unwrap_or_default();
+    let speeds = parse_range("--speed-kmh", &speed_arg)?;
     let cwd = std::env::current_dir().map_err(|e| Error::Usage(format!("cannot read the working directory: {e}")))?;
     // Roads given on the command line are relative to where the user stands.
     let roads: Vec<Option<PathBuf>> =
@@ -98,6 +133,52 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             cases.push(Case { name, speed_kmh: v, road: road_name, scenario });
         }
     }
+    let plan = plan_id(cases.iter().map(|c| (c.name.as_str(), c.scenario.text.as_str())));
+    let shard = match &a.shard {
+        Some(s) => Some(Shard::parse(s).map_err(Error::Usage)?),
+        None => Shard::from_env(|k| std::env::var(k).ok(), a.shard_count).map_err(Error::Usage)?,
+    };
+    if let Some(s) = shard.as_ref().filter(|s| s.source != "--shard") {
+        eprintln!("rolltyre: sweep shard {}/{} (from {})", s.index, s.count, s.source);
+    }
+    let owned: Vec<usize> = (0..cases.len()).filter(|&k| shard.as_ref().is_none_or(|s| s.owns(k))).collect();
+    let whole = shard.as_ref().is_none_or(|s| s.count == 1);
+    if a.plan {
+        for &k in &owned {
+            let c = &cases[k];
+            let dir = a.output.join(&c.name);
+            let done = RunRecord::read(&dir).ok().flatten().is_some_and(|r| r.plan == plan && r.status == Status::Ok);
+            let line = serde_json::json!({
+                "index": k,
+                "runs": cases.len(),
+                "shard": format!("{k}/{}", cases.len()),
+                "run": c.name,
+                "speed_kmh": c.speed_kmh,
+                "road": c.road,
+                "dir": dir.display().to_string(),
+                "plan": plan,
+                "done": done,
+            });
+            println!("{line}");
+        }
+        return Ok(());
+    }
+    // Complete runs are kept with --skip-existing; a record of another sweep is refused.
+    let mut kept: Vec<RunRecord> = Vec::new();
+    let mut todo: Vec<usize> = Vec::new();
+    for &k in &owned {
+        let dir = a.output.join(&cases[k].name);
+        match RunRecord::read(&dir).map_err(Error::Usage)? {
+            Some(r) if a.skip_existing && r.plan != plan => {
+                return Err(Error::Usage(format!(
+                    "{}: the run of another sweep (another scenario, speeds or roads): remove it or choose another output",
+                    dir.join(RECORD_FILE).display()
+                )))
+            }
+            Some(r) if a.skip_existing && r.status == Status::Ok => kept.push(r),
+            _ => todo.push(k),
+        }
+    }
     // Prepare (validate against model and road) before any run starts.
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
@@ -109,8 +190,9 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
         }
         b.build().map_err(|e| Error::Usage(format!("--jobs: {e}")))?
     };
-    let prepared: Vec<Result<Simulation, (String, Error)>> =
-        pool.install(|| cases.par_iter().map(|c| Simulation::prepare(c.scenario.clone()).map_err(|e| (c.name.clone(), e))).collect());
+    let prepared: Vec<Result<Simulation, (String, Error)>> = pool.install(|| {
+        todo.par_iter().map(|&k| Simulation::prepare(cases[k].scenario.clone()).map_err(|e| (cases[k].name.clone(), e))).collect()
+    });
     let mut sims = Vec::with_capacity(prepared.len());
     for p in prepared {
         match p {
@@ -119,215 +201,143 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             Err((name, e)) => return Err(Error::Contact(crate::contact::ContactError::Numerical(format!("sweep run {name}: {e}")))),
         }
     }
-    for (c, s) in cases.iter().zip(&sims) {
+    for (&k, s) in todo.iter().zip(&sims) {
         for w in &s.warnings {
-            eprintln!("rolltyre: warning: {}: {w}", c.name);
+            eprintln!("rolltyre: warning: {}: {w}", cases[k].name);
         }
     }
-    // Nothing is overwritten without --force: the tables and every run's files.
-    let mut planned: Vec<PathBuf> = ["sweep.csv", "sweep.json", "sweep.png"].iter().map(|n| a.output.join(n)).collect();
-    for (c, sim) in cases.iter().zip(&sims) {
-        let dir = a.output.join(&c.name);
-        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
-        planned.extend(super::simulate::planned_outputs(sim, &dir, npz));
-        planned.extend(c.scenario.output.mcap.path_in(&dir));
+    if a.skip_existing {
+        // A retry redoes the incomplete runs in place (and rewrites the tables).
+        crate::fsutil::set_no_clobber(false);
+    } else {
+        // Nothing is overwritten without --force: the tables and every run's files.
+        let mut planned: Vec<PathBuf> = if whole { crate::sweep::plan_sweep_outputs(&a.output) } else { Vec::new() };
+        for (&k, sim) in todo.iter().zip(&sims) {
+            let c = &cases[k];
+            let dir = a.output.join(&c.name);
+            let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+            planned.extend(super::simulate::planned_outputs(sim, &dir, npz));
+            planned.extend(c.scenario.output.mcap.path_in(&dir));
+            planned.push(dir.join(RECORD_FILE));
+        }
+        crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     }
-    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let total: f64 = sims.iter().map(|s| s.n_steps as f64 * s.dt_s).sum();
     let bar = SimProgress::new(total, &format!("sweep 0/{}", sims.len()));
     let finished = AtomicUsize::new(0);
-    let outcomes: Vec<Outcome> = pool.install(|| {
-        cases
-            .par_iter()
+    let runs = cases.len();
+    let done: Vec<Result<RunRecord, Error>> = pool.install(|| {
+        todo.par_iter()
             .zip(sims.par_iter())
-            .map(|(c, sim)| {
+            .map(|(&k, sim)| {
+                let c = &cases[k];
                 let mut last = 0.0;
                 let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
                     bar.advance(t - last);
                     last = t;
                 });
                 // A failed run still writes the steps it finished (its summary says where it stopped).
-                let outcome = {
-                    {
-                        let summary = summarise(sim, &out);
-                        let dir = a.output.join(&c.name);
-                        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
-                        let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(sim, &out, &summary, &dir, npz)).and_then(|_| {
-                            match sim.scenario.output.mcap.path_in(&dir) {
-                                Some(path) => {
-                                    let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
-                                    write_mcap(&path, sim, &out, &opts).map(|_| ()).map_err(Error::Output)
-                                }
-                                None => Ok(()),
-                            }
-                        });
-                        match (written, failure) {
-                            (Ok(()), None) => Outcome::Done(Box::new(summary)),
-                            (_, Some(e)) | (Err(e), None) => Outcome::Failed(e.to_string()),
+                let summary = summarise(sim, &out);
+                let dir = a.output.join(&c.name);
+                let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+                let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(sim, &out, &summary, &dir, npz)).and_then(|_| {
+                    match sim.scenario.output.mcap.path_in(&dir) {
+                        Some(path) => {
+                            let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
+                            write_mcap(&path, sim, &out, &opts).map(|_| ()).map_err(Error::Output)
                         }
+                        None => Ok(()),
                     }
+                });
+                let message = match (written, failure) {
+                    (Ok(()), None) => None,
+                    (_, Some(e)) | (Err(e), None) => Some(e.to_string()),
                 };
-                let k = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                bar.note(format!("sweep {k}/{}", cases.len()));
-                outcome
+                let outcome = match &message {
+                    None => Ok(&summary),
+                    Some(m) => Err(m.as_str()),
+                };
+                let rec = RunRecord::new(&plan, k, runs, &c.name, c.speed_kmh, &c.road, c.scenario.output.plots, outcome);
+                // The record is written last: its presence marks the run complete. The table is
+                // built from the record as read back, as `sweep merge` reads it.
+                let path = dir.join(RECORD_FILE);
+                let text = rec.to_json();
+                let r = crate::fsutil::atomic_write(&path, text.as_bytes()).map_err(io(&path)).map(|_| RunRecord::from_json(&path, &text).expect("a record reads back"));
+                let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                bar.note(format!("sweep {n}/{}", todo.len()));
+                r
             })
             .collect()
     });
     bar.finish();
-    write_table(&a.output, &cases, &outcomes)?;
-    plot_sweep(&a.output, &cases, &outcomes)?;
-    print_table(&cases, &outcomes, &a.output);
+    let mut records = kept;
+    for r in done {
+        records.push(r?);
+    }
+    records.sort_by_key(|r| r.index);
+    if whole {
+        crate::sweep::write_tables(&a.output, &records)?;
+        crate::sweep::plot_sweep(&a.output, &records)?;
+    }
+    print_table(&records, &a.output, whole);
+    if let Some(s) = &shard {
+        let skipped = records.len() - todo.len();
+        eprintln!(
+            "rolltyre: shard {}/{}: {} of {} runs here ({} done now, {} complete before){}",
+            s.index,
+            s.count,
+            records.len(),
+            runs,
+            todo.len(),
+            skipped,
+            if whole { String::new() } else { format!("; when every shard is done: rolltyre sweep merge {}", a.output.display()) }
+        );
+    }
     if INTERRUPTED.load(Ordering::SeqCst) {
         eprintln!("rolltyre: sweep interrupted; finished runs are complete, cut ones are marked in sweep.csv");
         std::process::exit(130);
     }
-    let failed: Vec<&str> = cases.iter().zip(&outcomes).filter(|(_, o)| matches!(o, Outcome::Failed(_))).map(|(c, _)| c.name.as_str()).collect();
+    let failed: Vec<&str> = records.iter().filter(|r| r.status == Status::Failed).map(|r| r.run.as_str()).collect();
     if !failed.is_empty() {
-        return Err(Error::Contact(crate::contact::ContactError::Numerical(format!("{} of {} sweep runs failed: {}", failed.len(), cases.len(), failed.join(", ")))));
+        return Err(Error::Contact(crate::contact::ContactError::Numerical(format!("{} of {} sweep runs failed: {}", failed.len(), records.len(), failed.join(", ")))));
     }
     Ok(())
 }
 
-const HEADER: &[&str] = &[
-    "run",
-    "speed_kmh",
-    "road",
-    "status",
-    "static_load_n",
-    "static_hub_height_m",
-    "fz_mean_n",
-    "fz_rms_fluctuation_n",
-    "fx_mean_n",
-    "fx_rms_fluctuation_n",
-    "my_mean_nm",
-    "peak_contact_force_n",
-    "mean_contact_length_m",
-    "rolling_resistance_coefficient",
-    "newton_iterations_mean",
-    "newton_iterations_max",
-    "momentum_check_rel",
-    "real_time_factor",
-];
-
-fn write_table(dir: &Path, cases: &[Case], outcomes: &[Outcome]) -> Result<(), Error> {
-    let mut t = CsvTable::new(HEADER);
-    let mut json = Vec::new();
-    for (c, o) in cases.iter().zip(outcomes) {
-        let mut row = vec![c.name.clone(), format!("{}", c.speed_kmh), c.road.clone()];
-        match o {
-            Outcome::Done(s) => {
-                let status = match s.cut_short_at_s {
-                    Some(t) => format!("interrupted at {t:.6} s"),
-                    None => "ok".into(),
-                };
-                row.push(status);
-                for v in [
-                    s.static_load_n,
-                    s.static_hub_height_m,
-                    s.fz_n.mean,
-                    s.fz_n.rms_fluctuation,
-                    s.fx_n.mean,
-                    s.fx_n.rms_fluctuation,
-                    s.my_nm.mean,
-                    s.peak_contact_force_n,
-                    s.mean_contact_length_m,
-                    s.rolling_resistance_coefficient,
-                    s.newton_iterations_mean,
-                ] {
-                    row.push(format!("{v:.9e}"));
-                }
-                row.push(s.newton_iterations_max.to_string());
-                row.push(format!("{:.3e}", s.momentum_check_rel));
-                row.push(format!("{:.3}", s.real_time_factor));
-                json.push(serde_json::json!({"run": c.name, "speed_kmh": c.speed_kmh, "road": c.road, "summary": s}));
-            }
-            Outcome::Failed(msg) => {
-                // One CSV field: no commas or newlines inside.
-                row.push(format!("failed: {}", msg.replace([',', '\n'], ";")));
-                row.extend(std::iter::repeat_n(String::new(), HEADER.len() - 4));
-                json.push(serde_json::json!({"run": c.name, "speed_kmh": c.speed_kmh, "road": c.road, "error": msg}));
-            }
-        }
-        t.push(row);
+fn run_merge(m: MergeArgs) -> Result<(), Error> {
+    let out = m.output.clone().unwrap_or_else(|| m.dirs[0].clone());
+    let merged = crate::sweep::merge(&m.dirs, &out)?;
+    print_table(&merged.records, &out, true);
+    if !merged.unfinished.is_empty() {
+        eprintln!("rolltyre: warning: {} runs did not finish: {}", merged.unfinished.len(), merged.unfinished.join(", "));
     }
-    write_csv(&dir.join("sweep.csv"), &t)?;
-    let path = dir.join("sweep.json");
-    crate::fsutil::atomic_write(&path, &serde_json::to_vec_pretty(&json).unwrap()).map_err(io(&path))?;
     Ok(())
 }
 
-fn plot_sweep(dir: &Path, cases: &[Case], outcomes: &[Outcome]) -> Result<(), Error> {
-    let plots = cases.first().is_some_and(|c| c.scenario.output.plots);
-    if !plots {
-        return Ok(());
-    }
-    let palette = [RGBColor(200, 30, 30), RGBColor(30, 70, 200), RGBColor(40, 150, 60), RGBColor(160, 90, 20), RGBColor(120, 40, 160), RGBColor(20, 140, 150)];
-    let mut roads: Vec<&str> = Vec::new();
-    for c in cases {
-        if !roads.contains(&c.road.as_str()) {
-            roads.push(&c.road);
-        }
-    }
-    let mut series = Vec::new();
-    let (mut x0, mut x1, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-    for (k, r) in roads.iter().enumerate() {
-        let pts: Vec<(f64, f64)> = cases
-            .iter()
-            .zip(outcomes)
-            .filter(|(c, _)| c.road == *r)
-            .filter_map(|(c, o)| match o {
-                Outcome::Done(s) => Some((c.speed_kmh, s.fz_n.rms_fluctuation)),
-                Outcome::Failed(_) => None,
-            })
-            .collect();
-        for &(x, y) in &pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y1 = y1.max(y);
-        }
-        series.push(Series { label: r.to_string(), color: palette[k % palette.len()], points: pts.clone(), line: true });
-        series.push(Series { label: String::new(), color: palette[k % palette.len()], points: pts, line: false });
-    }
-    if !x0.is_finite() {
-        return Ok(());
-    }
-    if x1 <= x0 {
-        x1 = x0 + 1.0;
-        x0 -= 1.0;
-    }
-    let pad = 0.05 * (x1 - x0);
-    xy_plot(
-        &dir.join("sweep.png"),
-        "RMS fluctuation of the vertical hub force against speed",
-        "speed (km/h)",
-        "RMS of Fz − mean (N)",
-        (x0 - pad, x1 + pad),
-        (0.0, if y1 > 0.0 { 1.1 * y1 } else { 1.0 }),
-        &series,
-        &[],
-    )?;
-    Ok(())
-}
-
-fn print_table(cases: &[Case], outcomes: &[Outcome], dir: &Path) {
+fn print_table(records: &[RunRecord], dir: &Path, whole: bool) {
     println!("{:<28} {:>9} {:>12} {:>12} {:>12} {:>9} {:>8}", "run", "km/h", "Fz mean N", "Fz RMS N", "peak F N", "RR coeff", "RTF");
-    for (c, o) in cases.iter().zip(outcomes) {
-        match o {
-            Outcome::Done(s) => println!(
+    let num = |r: &RunRecord, i: usize| r.row[i].parse::<f64>().unwrap_or(f64::NAN);
+    for r in records {
+        match r.status {
+            Status::Failed => println!("{:<28} {:>9.2}  {}", r.run, r.speed_kmh, r.row[3]),
+            _ => println!(
                 "{:<28} {:>9.2} {:>12.2} {:>12.3} {:>12.2} {:>9.5} {:>8.2}{}",
-                c.name,
-                c.speed_kmh,
-                s.fz_n.mean,
-                s.fz_n.rms_fluctuation,
-                s.peak_contact_force_n,
-                s.rolling_resistance_coefficient,
-                s.real_time_factor,
-                if s.cut_short_at_s.is_some() { "  (interrupted)" } else { "" }
+                r.run,
+                r.speed_kmh,
+                num(r, 6),
+                num(r, 7),
+                num(r, 11),
+                num(r, 13),
+                num(r, 17),
+                if r.status == Status::Interrupted { "  (interrupted)" } else { "" }
             ),
-            Outcome::Failed(m) => println!("{:<28} {:>9.2}  failed: {m}", c.name, c.speed_kmh),
         }
     }
-    println!("table in {}, runs in its subfolders", dir.join("sweep.csv").display());
+    if whole {
+        println!("table in {}, runs in its subfolders", dir.join("sweep.csv").display());
+    } else {
+        println!("runs in the subfolders of {}", dir.display());
+    }
 }

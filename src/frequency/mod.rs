@@ -28,7 +28,7 @@ pub mod receptance;
 
 pub use dispersion::{dispersion_map, DispersionMap, Side};
 pub use green::{GreenFunctions, GreenInfo, IfftOptions, Patch};
-pub use probe::{contact_node, probe_rows, Direction, Probe};
+pub use probe::{contact_node, parse_probe_spec, probe_rows, Direction, Probe};
 pub use receptance::{DirectReceptance, Foh, Method, PoleResidue, Poles};
 
 /// Errors of the frequency-domain stage.

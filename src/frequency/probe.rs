@@ -142,3 +142,16 @@ pub fn contact_node(base: &ModalBase) -> usize {
     }
     (0..base.nodes.len()).min_by(|&a, &b| base.nodes[a][1].total_cmp(&base.nodes[b][1])).unwrap_or(0)
 }
+
+/// Parse a `NODE:DIR` probe (DIR: radial, tangential, lateral, x, y, z) on `base`; `flag`
+/// names the option in the message (`--excite '1:q': unknown direction 'q' …`).
+pub fn parse_probe_spec(base: &ModalBase, flag: &str, s: &str) -> Result<(Probe, Direction), String> {
+    let (node, dir) = s.split_once(':').ok_or_else(|| format!("{flag} '{s}': expected NODE:DIR, e.g. 150:radial"))?;
+    let node: usize = node.trim().parse().map_err(|_| format!("{flag} '{s}': node '{node}' is not a whole number ≥ 0"))?;
+    let dir = Direction::parse(dir).ok_or_else(|| format!("{flag} '{s}': unknown direction '{dir}' (expected radial, tangential, lateral, x, y or z)"))?;
+    if node >= base.nodes.len() {
+        return Err(format!("{flag} '{s}': node {node} out of range (the model has nodes 0..{})", base.nodes.len()));
+    }
+    let p = Probe::along(base, node, dir).map_err(|e| format!("{flag} '{s}': {e}"))?;
+    Ok((p, dir))
+}
