@@ -297,7 +297,6 @@ fn bad_scenarios_are_refused_before_any_computing() {
         (vec!["simulate", "--set", "tyre=ring-fe", "--set", "duration_s=0.01"], vec!["static support"]),
     ];
     for (args, needles) in cases {
-        let t = std::time::Instant::now();
         let (code, out, err) = util::run(&args, dir.path());
         assert_eq!(code, 2, "{args:?}: exit {code}\nstderr {err}\nstdout {out}");
         assert!(!err.contains("panicked"), "{args:?}: {err}");
@@ -306,7 +305,6 @@ fn bad_scenarios_are_refused_before_any_computing() {
             assert!(err.contains(n), "{args:?}: error lacks '{n}': {err}");
         }
         assert!(!dir.join("out/hub.csv").exists(), "{args:?} wrote outputs");
-        let _ = t;
     }
 }
 
@@ -415,6 +413,33 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
         let v: f64 = f[1].parse().unwrap();
         assert_eq!(summary["speed_kmh"].as_f64(), Some(v), "{r}");
         assert!(f[0].ends_with(f[2]), "{r}");
+    }
+}
+
+/// SIGINT during a sweep (raised by the test hook at a fixed step of the first run, so it lands
+/// inside the time loop on any machine): exit 130, the sweep table is written, every run is
+/// marked as interrupted at a time on the step grid before its end, and each run's folder keeps
+/// the rows it finished.
+#[cfg(unix)]
+#[test]
+fn sigint_during_a_sweep_marks_the_cut_runs_and_keeps_their_rows() {
+    let dir = TempDir::new("sweep-sigint");
+    let args = ["sweep", "--speed-kmh", "30:60:2", "--jobs", "1", "--set", "duration_s=1.0", "--set", "output.plots=false", "-o", "sw"];
+    let out = util::interrupt_at_step(&args, dir.path(), 5_000);
+    let se = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
+    let table = std::fs::read_to_string(dir.join("sw/sweep.csv")).unwrap();
+    let rows: Vec<&str> = table.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    for r in &rows {
+        let f: Vec<&str> = r.split(',').collect();
+        let status = f[3];
+        let t: f64 = status.strip_prefix("interrupted at ").and_then(|x| x.strip_suffix(" s")).and_then(|x| x.parse().ok()).unwrap_or_else(|| panic!("run {} not marked as interrupted: {r}", f[0]));
+        assert!(t < 1.0, "run {} cut at {t} s, after its end", f[0]);
+        let n = t * 20000.0;
+        assert!((n - n.round()).abs() < 1e-6, "run {} cut at {t} s, not on the step grid", f[0]);
+        let rows_kept = std::fs::read_to_string(dir.join("sw").join(f[0]).join("hub.csv")).unwrap().lines().count() - 1;
+        assert_eq!(rows_kept, n.round() as usize, "run {}: hub.csv rows vs the cut time {t} s", f[0]);
     }
 }
 

@@ -136,7 +136,7 @@ fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
     let duration_s = 2.0;
     let dur = format!("duration_s={duration_s}");
     let args = ["simulate", "--set", &dur, "--set", "output.plots=false", "-o", "out", "--mcap", "run.mcap"];
-    let out = util::interrupt_mid_run(&args, d.path(), &d.join("out"), std::time::Duration::from_millis(500));
+    let out = util::interrupt_at_step(&args, d.path(), 10_000);
     let se = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
     assert!(se.contains("interrupted at t ="), "{se}");

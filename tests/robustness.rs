@@ -238,7 +238,7 @@ fn sigint_mid_run_leaves_complete_csv_rows_and_a_summary_that_says_where() {
     let duration_s = 3.0;
     let dur = format!("duration_s={duration_s}");
     let args = ["simulate", "--set", &dur, "--set", "speed_kmh=40", "--set", "output.plots=false", "-o", "out"];
-    let out = util::interrupt_mid_run(&args, d.path(), &d.join("out"), std::time::Duration::from_millis(400));
+    let out = util::interrupt_at_step(&args, d.path(), 10_000);
     let se = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "exit status {:?}: {se}", out.status);
     let text = std::fs::read_to_string(d.join("out/hub.csv")).unwrap();

@@ -72,30 +72,10 @@ pub fn python_with(module: &str) -> Option<PathBuf> {
     })
 }
 
-/// Start `rolltyre ARGS` in `dir`, wait until `started` exists (the output directory is made
-/// just before the SIGINT handler is installed and the time loop starts), let it run for
-/// `after`, send SIGINT, and return its output (stderr captured).
-#[cfg(unix)]
-pub fn interrupt_mid_run(args: &[&str], dir: &Path, started: &Path, after: std::time::Duration) -> std::process::Output {
-    let mut child = rolltyre()
-        .args(args)
-        .current_dir(dir)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let t0 = std::time::Instant::now();
-    while !started.exists() {
-        assert!(t0.elapsed().as_secs() < 120, "rolltyre {args:?} never started");
-        if let Some(s) = child.try_wait().unwrap() {
-            let mut err = String::new();
-            let _ = std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err);
-            panic!("rolltyre {args:?} ended before it started: {s}: {err}");
-        }
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    std::thread::sleep(after);
-    // SAFETY: kill(2) on our own child's pid.
-    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
-    child.wait_with_output().unwrap()
+/// Run `rolltyre ARGS` in `dir` with the test hook `ROLLTYRE_TEST_SIGINT_AT_STEP=step`: the
+/// program raises SIGINT on itself once its time loop has passed that step, through the real
+/// handler, so the signal always arrives while the loop runs, however fast or loaded the machine
+/// is. Returns its output (stdout and stderr captured).
+pub fn interrupt_at_step(args: &[&str], dir: &Path, step: usize) -> std::process::Output {
+    rolltyre().args(args).current_dir(dir).env("ROLLTYRE_TEST_SIGINT_AT_STEP", step.to_string()).output().expect("run rolltyre")
 }

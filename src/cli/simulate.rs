@@ -27,6 +27,26 @@ pub(super) fn install_sigint() {
     }
 }
 
+/// Test hook: with `ROLLTYRE_TEST_SIGINT_AT_STEP=N` in the environment, the process raises
+/// SIGINT on itself once a run's progress report has passed time step `N` (reports come every
+/// 1 % of a run), so interrupt tests stop the time loop mid-way whatever the machine's speed,
+/// through the real handler. Without the variable this does nothing.
+pub(super) fn sigint_test_hook(sample_rate_hz: f64) -> impl Fn(f64) + Sync {
+    static RAISED: AtomicBool = AtomicBool::new(false);
+    let at_step: Option<f64> = std::env::var("ROLLTYRE_TEST_SIGINT_AT_STEP").ok().and_then(|v| v.trim().parse().ok());
+    move |t_s: f64| {
+        if let Some(n) = at_step {
+            if t_s * sample_rate_hz + 0.5 >= n && !RAISED.swap(true, Ordering::SeqCst) {
+                #[cfg(unix)]
+                // SAFETY: raise(3) sends a signal to this process; the handler is installed.
+                unsafe {
+                    libc::raise(libc::SIGINT);
+                }
+            }
+        }
+    }
+}
+
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Scenario file (TOML); without it the embedded default runs (`rolltyre scenario
@@ -111,7 +131,11 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
-    let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| bar.set(t));
+    let hook = sigint_test_hook(sim.scenario.sample_rate_hz);
+    let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
+        bar.set(t);
+        hook(t);
+    });
     bar.finish();
     let summary = summarise(&sim, &out);
     write_outputs(&sim, &out, &summary, &a.output, npz)?;

@@ -9,7 +9,7 @@
 
 use super::common::parse_range;
 use super::progress::SimProgress;
-use super::simulate::{install_sigint, io, write_outputs, INTERRUPTED};
+use super::simulate::{install_sigint, io, sigint_test_hook, write_outputs, INTERRUPTED};
 use crate::contact::scenario::Scenario;
 use crate::contact::simulate::Simulation;
 use crate::output::hub::{summarise, Summary};
@@ -144,9 +144,11 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             .zip(sims.par_iter())
             .map(|(c, sim)| {
                 let mut last = 0.0;
+                let hook = sigint_test_hook(sim.scenario.sample_rate_hz);
                 let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
                     bar.advance(t - last);
                     last = t;
+                    hook(t);
                 });
                 // A failed run still writes the steps it finished (its summary says where it stopped).
                 let outcome = {
