@@ -11,4 +11,4 @@ mod robustness;
 mod residual;
 mod fe_patch;
 mod sweep;
-
+mod docs;
