@@ -129,13 +129,13 @@ def test_numerical_failure_raises_solver_error_with_the_finished_steps(cli, tmp_
 
 
 def test_a_road_from_arrays_is_the_same_road_as_its_csv_file(tmp_path):
-    s = np.arange(0.0, 6.0, 0.002)
-    h = np.where((s > 1.5) & (s < 1.55), 0.001 * 0.5 * (1 - np.cos(2 * np.pi * (s - 1.5) / 0.05)), 0.0)
+    s = np.arange(0.0, 3.0, 0.002)
+    h = np.where((s > 0.5) & (s < 0.55), 0.001 * 0.5 * (1 - np.cos(2 * np.pi * (s - 0.5) / 0.05)), 0.0)
     with open(tmp_path / "bump.csv", "w") as f:
         f.write("s_m,height_m\n")
         for a, b in zip(s, h):
-            f.write(f"{a!r},{b!r}\n")
-    sc = {"duration_s": 0.05, "speed_kmh": 30, "output.plots": False}
+            f.write(f"{float(a)!r},{float(b)!r}\n")
+    sc = {"duration_s": 0.1, "speed_kmh": 30, "output.plots": False}
     a = rolltyre.simulate({**sc, "road": rolltyre.Road.from_profile(s, h)})
     b = rolltyre.simulate({**sc, "road": str(tmp_path / "bump.csv")})
     assert np.array_equal(a.wrench, b.wrench) and np.array_equal(a.contact_force_n, b.contact_force_n)
@@ -202,7 +202,7 @@ def progress(t, said=[]):
         said.append(1)
         print("running", flush=True)
 try:
-    rolltyre.simulate({"duration_s": 600.0, "output.plots": False}, progress=progress)
+    rolltyre.simulate({"duration_s": 100.0, "speed_kmh": 1.0, "output.plots": False}, progress=progress)
 except KeyboardInterrupt:
     print("KeyboardInterrupt", flush=True)
     sys.exit(3)
@@ -214,7 +214,9 @@ def test_ctrl_c_raises_keyboard_interrupt():
     p = subprocess.Popen([sys.executable, "-c", CHILD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         line = p.stdout.readline()
-        assert line.strip() == "running", f"child said {line!r}: {p.stderr.read() if p.poll() is not None else ''}"
+        if line.strip() != "running":
+            p.wait(600)
+            pytest.fail(f"child said {line!r}, exit {p.returncode}: {p.stderr.read()}")
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=600)
     finally:
