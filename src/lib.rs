@@ -13,6 +13,9 @@
 //!                      road ─────┘ (heights under the contact points)
 //! ```
 //!
+//! [`scenario`] sits on top: it loads the model and the road a scenario names and hands the
+//! contact stage immutable inputs; [`wheel`] holds the rim's spin (`[wheel]`).
+//!
 //! ## Conventions (stated once, pinned by tests)
 //!
 //! * **Units.** SI inside (m, s, N, kg, rad, rad/s). Public names at the edges carry a unit
@@ -54,6 +57,8 @@ pub mod modal_base;
 pub mod output;
 pub mod road;
 pub mod rotation;
+pub mod scenario;
 pub mod units;
+pub mod wheel;
 
 pub use error::Error;

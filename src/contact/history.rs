@@ -226,3 +226,15 @@ impl History for PartitionedHistory {
         }
     }
 }
+
+/// The force-history convolver for these Green's functions: partitioned overlap-save with a
+/// block of about √(4L) (a power of two), or the direct sum when L is too short to gain.
+pub fn history_for(g: &crate::frequency::GreenFunctions) -> Box<dyn History + Send> {
+    let (nc, len) = (g.n_points, g.len);
+    let b = ((4.0 * len as f64).sqrt().ceil() as usize).next_power_of_two().clamp(8, 256);
+    if len <= 2 * b {
+        Box::new(DirectHistory::new(nc, len, &g.data))
+    } else {
+        Box::new(PartitionedHistory::new(nc, len, &g.data, b))
+    }
+}

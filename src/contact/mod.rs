@@ -1,7 +1,14 @@
 //! Rolling over a road in the time domain (DESIGN.md §7–§8): penalty contact at the tread's
 //! contact points, implicit in the current force, driving the rotating modal model.
 //!
-//! Stages of one run ([`simulate::Simulation`] owns them and their scratch buffers):
+//! Files: `prepare` (checks and building, before any step: [`simulate::Simulation::new`]
+//! takes the scenario and the loaded [`ContactInputs`]), `stepper` (the state and scratch of
+//! a running simulation, one `step`), `guards` (non-finite and diverging states caught with
+//! the time), `residual` (the truncated modes' static compliance), `simulate` (the run loop
+//! and its outputs). File I/O belongs to the `scenario` stage above.
+//!
+//! Stages of one run ([`simulate::Simulation`] holds what they need, [`stepper::Stepper`] the
+//! state and scratch buffers):
 //!
 //! 1. **Contact points** ([`ContactPoints`]): the candidates within an angular window around
 //!    the bottom of the tyre, fixed in the Eulerian frame e1. Each measures and is loaded along
@@ -24,18 +31,30 @@
 //!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
 
 pub mod foh;
+pub mod guards;
 pub mod history;
 pub mod law;
 pub mod newton;
 mod points;
 pub mod preload;
+mod prepare;
+pub mod residual;
 pub mod scenario;
 pub mod simulate;
+pub mod stepper;
 
 pub use law::PenaltyLaw;
 pub use points::ContactPoints;
 
 use std::path::PathBuf;
+
+/// What the contact stage is handed, loaded (by `crate::scenario::load_inputs`): the modal
+/// base and the road.
+#[derive(Debug, Clone)]
+pub struct ContactInputs {
+    pub base: crate::modal_base::ModalBase,
+    pub road: crate::road::Road,
+}
 
 /// Errors of the contact stage.
 #[derive(Debug, thiserror::Error)]

@@ -57,6 +57,23 @@ impl Newton {
     /// identity, so the Newton step there is `ΔF_I = −R_I` and only the active block is
     /// factorised: `J_AA ΔF_A = −R_A − J_AI ΔF_I` (the same step as the full system's).
     pub fn solve(&mut self, law: &PenaltyLaw, g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
+        self.solve_by(|_| law, law.is_linear(), g, h0, f)
+    }
+
+    /// [`Newton::solve`] with a law per point (`laws[i]`, e.g. a penalty per unit area times
+    /// each point's tributary area).
+    pub fn solve_each(&mut self, laws: &[PenaltyLaw], g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
+        let linear = laws.iter().all(|l| l.is_linear());
+        self.solve_by(|i| &laws[i], linear, g, h0, f)
+    }
+
+    /// Forget the cached factorisations (the compliance `h0` changed, e.g. with the normals).
+    pub fn clear_cache(&mut self) {
+        self.cached.clear();
+    }
+
+    #[inline(always)]
+    fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
         let n = g.len();
         let mut it = 0;
         loop {
@@ -72,8 +89,8 @@ impl Newton {
             let mut worst = 0.0f64;
             for i in 0..n {
                 let s = self.delta[i];
-                self.resid[i] = f[i] - law.force(s);
-                self.slope[i] = law.slope(s);
+                self.resid[i] = f[i] - law(i).force(s);
+                self.slope[i] = law(i).slope(s);
                 self.mask[i] = s > 0.0;
                 worst = worst.max(self.resid[i].abs());
             }
@@ -91,7 +108,7 @@ impl Newton {
             for i in 0..n {
                 self.step[i] = if self.mask[i] { 0.0 } else { -self.resid[i] };
             }
-            let hit = if law.is_linear() { self.cached.iter().position(|(m, _, _)| *m == self.mask) } else { None };
+            let hit = if linear { self.cached.iter().position(|(m, _, _)| *m == self.mask) } else { None };
             if let Some(k) = hit {
                 self.cached[..=k].rotate_right(1);
             } else {
@@ -105,7 +122,7 @@ impl Newton {
                     }
                     j[b * na + b] += 1.0;
                 }
-                if self.cached.len() == CACHED_FACTORISATIONS || !law.is_linear() {
+                if self.cached.len() == CACHED_FACTORISATIONS || !linear {
                     self.cached.pop();
                 }
                 self.cached.insert(0, (self.mask.clone(), act, SmallLu::new(na, j)));

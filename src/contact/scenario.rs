@@ -87,6 +87,13 @@ probes = []
 mcap = false
 # Scale on the displacement u = Φη when the surface is drawn in the MCAP (1 = true size).
 mcap_displacement_scale = 1.0
+
+[wheel]
+# The rim's spin: "prescribed" (a drum or flat-track rig turns it at spin_rad_per_s).
+spin = "prescribed"
+# Ω about +z, rad/s (forward rolling is Ω < 0). Default: the free-rolling −v/r; 0 locks the
+# wheel while the road moves.
+# spin_rad_per_s = -55.6
 "#;
 
 /// Which implicit contact path to run.
@@ -213,6 +220,9 @@ pub struct Scenario {
     pub allow_supercritical: bool,
     pub contact: ContactParams,
     pub output: OutputParams,
+    /// `[wheel]`: the rim's spin (default: prescribed at the free-rolling −v/r).
+    #[serde(default)]
+    pub wheel: crate::wheel::WheelSpec,
     /// Directory that relative paths are resolved against (not a TOML field).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -396,6 +406,7 @@ impl Scenario {
                 return Err(self.field("output.mcap", "empty file name (use false to write no MCAP log)".into()));
             }
         }
+        self.wheel.check().map_err(|(f, m)| self.field(f, m))?;
         if let Some(Damping::Modal { ratio }) = &self.damping {
             finite("damping.ratio", *ratio)?;
         }

@@ -1,0 +1,293 @@
+//! Preparation of a run: the scenario checked against the model and the road, and everything
+//! built before the first step — the contact points, the static preload, the discretised modal
+//! model (and the Green's functions on that path), the residual flexibility, the output rows
+//! of the rim reactions, the momentum balance and the probes.
+
+use super::foh::FohModal;
+use super::newton::Newton;
+use super::preload::{solve_static, Target};
+use super::residual::residual_for;
+use super::scenario::{Footprint, Scenario, SolverPath};
+use super::simulate::Simulation;
+use super::{ContactError, ContactInputs, ContactPoints, PenaltyLaw};
+use crate::modal_base::{Damping, DofKind, ModalBase};
+use crate::road::FootprintMode;
+use crate::rotation::{DerivativeMethod, RotatingModel};
+use crate::units::{kmh_to_m_per_s, rad_per_s_to_hz, spin_rad_per_s};
+use crate::Error;
+use faer::c64;
+
+fn field(sc: &Scenario, name: &str, message: String) -> Error {
+    Error::Contact(ContactError::Field { path: sc.source.clone(), field: name.into(), message })
+}
+
+/// Parse NODE:DIR into a row over the DOFs.
+fn probe_row(base: &ModalBase, spec: &str) -> Result<Vec<(usize, f64)>, String> {
+    let (node, dir) = spec.split_once(':').ok_or_else(|| format!("probe '{spec}': expected NODE:DIR"))?;
+    let node: usize = node.trim().parse().map_err(|_| format!("probe '{spec}': NODE must be a node index"))?;
+    if node >= base.nodes.len() {
+        return Err(format!("probe '{spec}': node {node} out of range (0..{})", base.nodes.len()));
+    }
+    let map = base.dof_map();
+    let get = |k: DofKind| map[node][k.code() as usize];
+    let p = base.nodes_undeformed[node];
+    let th = p[1].atan2(p[0]);
+    let (c, s) = (th.cos(), th.sin());
+    let mut row = Vec::new();
+    let mut add = |k: DofKind, w: f64| {
+        if let Some(r) = get(k) {
+            row.push((r, w));
+        }
+    };
+    match dir.trim() {
+        "x" => add(DofKind::Ux, 1.0),
+        "y" => add(DofKind::Uy, 1.0),
+        "z" | "lateral" => add(DofKind::Uz, 1.0),
+        "radial" => {
+            add(DofKind::Ux, c);
+            add(DofKind::Uy, s);
+            add(DofKind::Radial, 1.0);
+        }
+        "tangential" => {
+            add(DofKind::Ux, -s);
+            add(DofKind::Uy, c);
+        }
+        d => return Err(format!("probe '{spec}': unknown direction '{d}' (x, y, z, radial, tangential)")),
+    }
+    if row.is_empty() {
+        return Err(format!("probe '{spec}': node {node} has no DOF in that direction"));
+    }
+    Ok(row)
+}
+
+
+impl Simulation {
+    /// Check the scenario against the model and the road, and build everything (contact
+    /// points, static preload, the discretised modal model, output rows) before the first
+    /// step. No file I/O: the inputs come loaded (`crate::scenario::load_inputs`).
+    pub fn new(scenario: Scenario, inputs: ContactInputs) -> Result<Simulation, Error> {
+        let sc = scenario;
+        let ContactInputs { base, road } = inputs;
+        let wmax = base.omega_rad_per_s.iter().cloned().fold(0.0, f64::max);
+        if let Some(k) = base.omega_rad_per_s.iter().position(|&w| w < 1e-4 * wmax) {
+            return Err(field(
+                &sc,
+                "tyre",
+                format!("'{}' has a rigid-body mode (mode {k}, {:.3e} Hz): the tyre has no static support; use a model on a foundation (e.g. ring-fe-foundation)", base.name, rad_per_s_to_hz(base.omega_rad_per_s[k])),
+            ));
+        }
+        let damping = sc.damping.clone().unwrap_or_else(|| base.damping.clone());
+        let model = RotatingModel::new(&base, sc.formulation, &damping, DerivativeMethod::Auto)?;
+        let points = match sc.contact.patch {
+            Some([nc, nl]) => ContactPoints::patch(&base, nc, nl)?,
+            None => ContactPoints::window(&base, sc.contact.window_deg.to_radians())?,
+        };
+        let law = PenaltyLaw { stiffness: sc.contact.stiffness_n_per_m, exponent: sc.contact.exponent };
+        let v = kmh_to_m_per_s(sc.speed_kmh);
+        let omega = sc.wheel.spin_rad_per_s(spin_rad_per_s(v, base.rolling_radius_m));
+        let dt = 1.0 / sc.sample_rate_hz;
+        let n_steps = (sc.duration_s * sc.sample_rate_hz).round() as usize;
+        let mut warnings = Vec::new();
+
+        // Critical speed.
+        let critical = model.critical_spin_rad_per_s().map(|w| crate::units::m_per_s_to_kmh(w * base.rolling_radius_m));
+        if let Some(vc) = critical {
+            if sc.speed_kmh >= vc && !sc.allow_supercritical {
+                return Err(field(
+                    &sc,
+                    "speed_kmh",
+                    format!("{} km/h is at or above the first critical (standing-wave) speed {vc:.1} km/h of this tyre; set allow_supercritical = true to run anyway", sc.speed_kmh),
+                ));
+            }
+            if sc.speed_kmh >= 0.9 * vc {
+                warnings.push(format!(
+                    "{} km/h is {:.0} % of the first critical (standing-wave) speed {vc:.1} km/h",
+                    sc.speed_kmh,
+                    100.0 * sc.speed_kmh / vc
+                ));
+            }
+        }
+        // Time step against the highest kept mode.
+        let ev = model.eigenvalues(omega)?;
+        let fmax = ev.iter().map(|z| rad_per_s_to_hz(z.im.abs())).fold(0.0, f64::max);
+        if sc.sample_rate_hz < 2.0 * fmax {
+            return Err(field(
+                &sc,
+                "sample_rate_hz",
+                format!("{} Hz is too coarse for the highest kept mode at this speed ({fmax:.1} Hz): use > {:.0} Hz or fewer modes", sc.sample_rate_hz, 2.0 * fmax),
+            ));
+        }
+        if ev.iter().any(|z| z.re > 1e-9 * z.norm().max(1.0)) {
+            warnings.push("the rolling model has growing (unstable) modes at this speed".into());
+        }
+        // Road coverage.
+        let half_length = 0.5 * points.spacing_m;
+        let (xmin, xmax) = (points.x_m[0], points.x_m[points.len() - 1]);
+        let (r0, r1) = road.s_range_m();
+        let s0 = sc.road_start_m.unwrap_or(r0 - xmin + half_length);
+        let need_lo = s0 + xmin - half_length;
+        let need_hi = s0 + v * sc.duration_s + xmax + half_length;
+        if need_lo < r0 - 1e-9 || need_hi > r1 + 1e-9 {
+            return Err(field(
+                &sc,
+                "road",
+                format!("the road covers s = {r0:.3}..{r1:.3} m but the run needs {need_lo:.3}..{need_hi:.3} m (speed × duration plus the patch)"),
+            ));
+        }
+        if let Some((z0, z1)) = road.z_range_m() {
+            let zl = sc.road_offset_m + points.z_m.iter().cloned().fold(f64::INFINITY, f64::min) - sc.contact.footprint_half_width_m;
+            let zh = sc.road_offset_m + points.z_m.iter().cloned().fold(f64::NEG_INFINITY, f64::max) + sc.contact.footprint_half_width_m;
+            if zl < z0 - 1e-9 || zh > z1 + 1e-9 {
+                return Err(field(&sc, "road_offset_m", format!("the tyre spans z = {zl:.3}..{zh:.3} m but the road only {z0:.3}..{z1:.3} m")));
+            }
+        }
+        let footprint = match sc.contact.footprint {
+            Footprint::Point => FootprintMode::Point,
+            Footprint::Average => FootprintMode::Average,
+            Footprint::Envelope => FootprintMode::Envelope,
+        };
+        let mut newton = Newton::new(points.len(), sc.contact.newton_tol_n, sc.contact.newton_max_iter);
+        let ground: Vec<f64> = (0..points.len())
+            .map(|i| {
+                road.footprint_height_m(s0 + points.x_m[i], sc.road_offset_m + points.z_m[i], half_length, sc.contact.footprint_half_width_m, footprint)
+                    - points.y_m[i]
+            })
+            .collect();
+        let k = model.matrices(omega).K;
+        let target = match (sc.load_n, sc.hub_height_m) {
+            (Some(l), _) => Target::Load(l),
+            (None, Some(h)) => Target::HubHeight(h),
+            _ => unreachable!("checked by Scenario::check"),
+        };
+        let residual = if sc.contact.residual_flexibility {
+            Some(residual_for(&sc, &base, &points)?)
+        } else {
+            None
+        };
+        let g_res = residual.as_ref().map(|r| &r.g);
+        let mut statics = solve_static(&k, &points.rows, g_res, &ground, &law, target, &mut newton)?;
+        let foh = FohModal::new(&model, omega, &points.rows, dt)?;
+        // Refine the forces at that hub height with the discretised model's own static
+        // compliance (equal to C K⁻¹ Cᵀ up to round-off, which a stiff penalty amplifies), so
+        // that the first step starts exactly at its fixed point.
+        let nc = points.len();
+        let mut hf = faer::Mat::<f64>::zeros(nc, nc);
+        let mut col = vec![0.0; nc];
+        for j in 0..nc {
+            let mut e = vec![0.0; nc];
+            e[j] = 1.0;
+            foh.static_response(&e, &mut col);
+            for i in 0..nc {
+                hf[(i, j)] = col[i];
+            }
+        }
+        let g: Vec<f64> = ground.iter().map(|y| y - statics.hub_height_m).collect();
+        let hf_total = match g_res {
+            Some(gr) => &hf + gr,
+            None => hf.clone(),
+        };
+        let st = newton.solve(&law, &g, &hf_total, &mut statics.forces_n);
+        if !st.converged {
+            return Err(ContactError::Numerical(format!("static refinement did not converge ({st:?})")).into());
+        }
+        statics.total_n = statics.forces_n.iter().sum();
+        let x0 = foh.to_state(&foh.fixed_point(&statics.forces_n));
+        statics.eta = x0[..base.n_modes()].to_vec();
+        let green = if sc.solver == SolverPath::Green {
+            let patch = crate::frequency::Patch { nodes: points.nodes.clone(), normals: vec![[0.0, 1.0, 0.0]; nc] };
+            let gf = crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
+                .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
+            // Static remainder: u_static = H_s F_s = h₀ F_s + rest, with H_s the same static
+            // compliance as the modal path's, so both paths start from one equilibrium (G_res F
+            // is instantaneous and enters through the step's compliance h₀ + G_res).
+            let rest: Vec<f64> = (0..nc)
+                .map(|a| (0..nc).map(|b| (hf[(a, b)] - gf.h(0, a, b)) * statics.forces_n[b]).sum())
+                .collect();
+            Some((gf, rest))
+        } else {
+            None
+        };
+
+        // Output rows over the state x = [η; η̇].
+        let m = base.n_modes();
+        let (alpha, beta) = match damping {
+            Damping::Rayleigh { alpha_per_s, beta_s } => (alpha_per_s, beta_s),
+            _ => (0.0, 0.0),
+        };
+        if matches!(damping, Damping::Modal { .. }) {
+            warnings.push("modal damping: the momentum-balance check ignores damping forces".into());
+        }
+        let rim_rows: Vec<Vec<c64>> = match &base.rim_reaction {
+            Some(r) => (0..6)
+                .map(|row| {
+                    let q: Vec<f64> = (0..2 * m).map(|j| if j < m { r[(row, j)] } else { beta * r[(row, j - m)] }).collect();
+                    foh.state_row(&q)
+                })
+                .collect(),
+            None => {
+                warnings.push(format!("model '{}' has no rim reactions: the hub wrench comes from the momentum balance", base.name));
+                Vec::new()
+            }
+        };
+        let mats = model.matrices(omega);
+        let mut mom_rows: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
+        let mut mom_force: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for (ax, kind) in [DofKind::Ux, DofKind::Uy].into_iter().enumerate() {
+            let t: Vec<f64> = base.dofs.iter().map(|d| if d.kind == kind { 1.0 } else { 0.0 }).collect();
+            let mt = base.mass.mul_vec(&t);
+            let gamma: Vec<f64> = (0..m).map(|k| (0..base.n_dofs()).map(|i| base.phi[(i, k)] * mt[i]).sum()).collect();
+            let q: Vec<f64> = (0..2 * m)
+                .map(|j| {
+                    if j < m {
+                        (0..m).map(|i| gamma[i] * mats.K[(i, j)]).sum()
+                    } else {
+                        let jj = j - m;
+                        (0..m).map(|i| gamma[i] * mats.C[(i, jj)]).sum::<f64>() - alpha * gamma[jj]
+                    }
+                })
+                .collect();
+            mom_rows[ax] = foh.state_row(&q);
+            mom_force[ax] = (0..points.len())
+                .map(|i| {
+                    let gc: f64 = (0..m).map(|k| gamma[k] * points.rows[(i, k)]).sum();
+                    (if ax == 1 { 1.0 } else { 0.0 }) - gc
+                })
+                .collect();
+        }
+        let mut probe_rows = Vec::new();
+        for p in &sc.output.probes {
+            let row = probe_row(&base, p).map_err(|m| field(&sc, "output.probes", m))?;
+            let q: Vec<f64> =
+                (0..2 * m).map(|j| if j < m { row.iter().map(|&(r, w)| w * base.phi[(r, j)]).sum() } else { 0.0 }).collect();
+            probe_rows.push(foh.state_row(&q));
+        }
+        Ok(Simulation {
+            probe_labels: sc.output.probes.clone(),
+            scenario: sc,
+            base,
+            model,
+            points,
+            law,
+            damping,
+            speed_m_per_s: v,
+            omega_rad_per_s: omega,
+            dt_s: dt,
+            n_steps,
+            road,
+            s0_m: s0,
+            statics,
+            green,
+            residual,
+            critical_speed_kmh: critical,
+            highest_frequency_hz: fmax,
+            warnings,
+            footprint,
+            half_length_m: half_length,
+            rim_rows: foh.output_rows(&rim_rows),
+            mom_rows: foh.output_rows(&mom_rows),
+            mom_force,
+            probe_rows: foh.output_rows(&probe_rows),
+            foh,
+        })
+    }
+}

@@ -1,0 +1,206 @@
+//! The stepper: the state of a running simulation and its scratch buffers, advanced by one
+//! [`Stepper::step`] per time step, allocation-free after construction (except the Newton
+//! solver's refactorisations when the active set changes).
+//!
+//! One step n → n+1 (DESIGN.md §7):
+//!
+//! 1. **History**: `r` = the patch displacement without the step's own force — from the
+//!    modal state (`r = Re(C V y)`, the fused first-order hold) or, on the Green path, the
+//!    force history convolved with the patch's discrete Green's functions plus the static
+//!    remainder.
+//! 2. **Guard** ([`super::guards`]): `r` finite and smaller than the tyre.
+//! 3. **Gap**: `g_i = y_road(s_i, z_i) − h_hub − Y_i − r_i` with `s_i = s₀ + v t + X_i`, the road
+//!    height averaged or enveloped over the point's footprint.
+//! 4. **Contact solve**: `F = p(g − H₀F)` by Newton on the active set (`H₀` the instantaneous
+//!    compliance, plus `G_res` with residual flexibility).
+//! 5. **Outputs** at t_n on the true state `z_n = y_n + β₁V⁻¹B F_n`: rim reactions (+ the
+//!    residual's static rim reaction), the momentum balance, probes, frames.
+//! 6. **Advance** the modal state: `y ← E y + (Eβ₁ + β₀) V⁻¹B F_n`.
+
+use super::foh::StepState;
+use super::guards;
+use super::history::{history_for, History};
+use super::newton::Newton;
+use super::simulate::{HubRecord, Simulation};
+use super::ContactError;
+use crate::units::e1_to_iso8855;
+use faer::Mat;
+
+/// The running state of one simulation.
+pub struct Stepper<'a> {
+    sim: &'a Simulation,
+    /// The fused step's predicted modal state y_n (see `foh`).
+    y: StepState,
+    r: Vec<f64>,
+    g: Vec<f64>,
+    /// Forces of the previous step (the Newton start), and of this one.
+    f_prev: Vec<f64>,
+    f: Vec<f64>,
+    newton: Newton,
+    /// Green path: the history of ΔF = F − F_s.
+    history: Option<Box<dyn History + Send>>,
+    df: Vec<f64>,
+    /// The step's instantaneous compliance (h₀, + G_res with residual flexibility).
+    h0: Mat<f64>,
+    rim: [f64; 6],
+    mom: [f64; 2],
+    probe_buf: Vec<f64>,
+    eta_buf: Vec<f64>,
+    /// Newton iterations in total and at most in one step, and the worst converged residual, N.
+    pub newton_total: usize,
+    pub newton_max: usize,
+    pub newton_worst_residual_n: f64,
+}
+
+impl<'a> Stepper<'a> {
+    /// Start at the static equilibrium (the step's own fixed point under the static forces).
+    pub fn new(sim: &'a Simulation) -> Stepper<'a> {
+        let nc = sim.points.len();
+        let y = sim.foh.start(&sim.initial_state(), &sim.statics.forces_n);
+        let mut h0 = match &sim.green {
+            Some((g, _)) => g.h0(),
+            None => sim.foh.h0.clone(),
+        };
+        // Residual flexibility: the truncated modes respond instantly, u = (h₀ + G_res) F + r.
+        if let Some(res) = &sim.residual {
+            h0 += &res.g;
+        }
+        let sc = &sim.scenario;
+        Stepper {
+            sim,
+            y,
+            r: vec![0.0; nc],
+            g: vec![0.0; nc],
+            f_prev: sim.statics.forces_n.clone(),
+            f: sim.statics.forces_n.clone(),
+            newton: Newton::new(nc, sc.contact.newton_tol_n, sc.contact.newton_max_iter),
+            history: sim.green.as_ref().map(|(g, _)| history_for(g)),
+            df: vec![0.0; nc],
+            h0,
+            rim: [0.0; 6],
+            mom: [0.0; 2],
+            probe_buf: vec![0.0; sim.probe_rows.len()],
+            eta_buf: Vec::new(),
+            newton_total: 0,
+            newton_max: 0,
+            newton_worst_residual_n: 0.0,
+        }
+    }
+
+    /// Step n (t = n Δt): solve the contact forces, evaluate the outputs, advance the state.
+    /// With `frame`, the modal coordinates η at t_n are kept ([`Stepper::eta`]). On an error
+    /// the state is left as it was before the step.
+    pub fn step(&mut self, n: usize, frame: bool) -> Result<HubRecord, ContactError> {
+        let sim = self.sim;
+        let sc = &sim.scenario;
+        let nc = sim.points.len();
+        let t = n as f64 * sim.dt_s;
+        if let (Some(h), Some((_, rest))) = (self.history.as_mut(), &sim.green) {
+            // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
+            h.response(&mut self.r);
+            for (ri, si) in self.r.iter_mut().zip(rest) {
+                *ri += si;
+            }
+        } else {
+            sim.foh.response(&self.y, &mut self.r);
+        }
+        guards::check_response(&self.r, &sim.points, t, n)?;
+        let hub = sim.statics.hub_height_m;
+        let s_hub = sim.s0_m + sim.speed_m_per_s * t;
+        for i in 0..nc {
+            let yr = sim.road.footprint_height_m(
+                s_hub + sim.points.x_m[i],
+                sc.road_offset_m + sim.points.z_m[i],
+                sim.half_length_m,
+                sc.contact.footprint_half_width_m,
+                sim.footprint,
+            );
+            self.g[i] = yr - hub - sim.points.y_m[i] - self.r[i];
+        }
+        self.f.copy_from_slice(&self.f_prev);
+        let st = self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f);
+        guards::check_solve(&st, t, n)?;
+        self.newton_total += st.iterations;
+        self.newton_max = self.newton_max.max(st.iterations);
+        self.newton_worst_residual_n = self.newton_worst_residual_n.max(st.residual_n);
+        let f = &self.f;
+        // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
+        let mut w = [0.0; 6];
+        let total: f64 = f.iter().sum();
+        sim.mom_rows.eval(&self.y, f, &mut self.mom);
+        for ax in 0..2 {
+            self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
+        }
+        if sim.rim_rows.is_empty() {
+            w[0] = self.mom[0];
+            w[1] = self.mom[1];
+        } else {
+            sim.rim_rows.eval(&self.y, f, &mut self.rim);
+            if let Some(per_n) = sim.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty()) {
+                for (fi, t) in f.iter().zip(per_n) {
+                    for c in 0..6 {
+                        self.rim[c] += t[c] * fi;
+                    }
+                }
+            }
+            w = self.rim;
+        }
+        let fi = e1_to_iso8855([w[0], w[1], w[2]]);
+        let mi = e1_to_iso8855([w[3], w[4], w[5]]);
+        let wrench = [fi[0], fi[1], fi[2], mi[0], mi[1], mi[2]];
+        guards::check_wrench(&wrench, t, n)?;
+        // Committed from here on: the step succeeded.
+        if let Some(h) = self.history.as_mut() {
+            for i in 0..nc {
+                self.df[i] = f[i] - sim.statics.forces_n[i];
+            }
+            h.push(&self.df);
+        }
+        let (mut first, mut last, mut active) = (usize::MAX, 0, 0);
+        for (i, fi) in f.iter().enumerate() {
+            if *fi > 0.0 {
+                first = first.min(i);
+                last = i;
+                active += 1;
+            }
+        }
+        let length = if active > 0 { sim.points.x_m[last] - sim.points.x_m[first] + sim.points.spacing_m } else { 0.0 };
+        let mom_iso = e1_to_iso8855([self.mom[0], self.mom[1], 0.0]);
+        let record = HubRecord {
+            t_s: t,
+            wrench,
+            contact_force_n: total,
+            contact_length_m: length,
+            points_in_contact: active,
+            newton_iterations: st.iterations,
+            fz_momentum_n: mom_iso[2],
+            fx_momentum_n: mom_iso[0],
+        };
+        if !sim.probe_rows.is_empty() {
+            sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
+        }
+        if frame {
+            let x = sim.foh.to_state(&sim.foh.state_of(&self.y, f));
+            self.eta_buf.clear();
+            self.eta_buf.extend_from_slice(&x[..sim.base.n_modes()]);
+        }
+        sim.foh.advance(&mut self.y, f);
+        std::mem::swap(&mut self.f_prev, &mut self.f);
+        Ok(record)
+    }
+
+    /// The contact forces of the last finished step, N (one per point).
+    pub fn forces(&self) -> &[f64] {
+        &self.f_prev
+    }
+
+    /// The probe displacements of the last finished step, m.
+    pub fn probes(&self) -> &[f64] {
+        &self.probe_buf
+    }
+
+    /// The modal coordinates η of the last step that kept a frame.
+    pub fn eta(&self) -> &[f64] {
+        &self.eta_buf
+    }
+}
