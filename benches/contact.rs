@@ -54,6 +54,24 @@ fn main() {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
+    // The default scenario with friction and road normals against without (modal path, 100
+    // modes, one thread): `ROLLTYRE_BENCH_FRICTION=0` skips it.
+    if std::env::var("ROLLTYRE_BENCH_FRICTION").map(|v| v != "0").unwrap_or(true) {
+        for (label, extra) in [
+            ("frictionless, vertical", vec![]),
+            ("friction mu = 0.8, road normals", vec!["contact.friction.mu=0.8".to_string(), "contact.normal=\"road\"".to_string()]),
+        ] {
+            let mut sets = vec![format!("duration_s={duration}")];
+            sets.extend(extra);
+            let t = timed_run(&sets);
+            println!(
+                "contact/default {label}: {} points, {:.0} Hz, {} s simulated in {:.3} s wall, {:.3} s CPU: real-time factor {:.2} (wall), {:.2} (CPU)",
+                t.points, t.rate_hz, t.simulated_s, t.wall_s, t.cpu_s,
+                t.simulated_s / t.wall_s,
+                t.simulated_s / t.cpu_s
+            );
+        }
+    }
 }
 
 /// The modal path on a 3D base with an exact contact patch, 100 and 300 modes.

@@ -5,6 +5,7 @@ mod rotation;
 mod road;
 mod frequency;
 mod contact;
+mod contact_beyond;
 mod mcap;
 mod fe;
 mod robustness;

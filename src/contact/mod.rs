@@ -31,16 +31,20 @@
 //!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
 
 pub mod foh;
+pub mod friction;
+pub mod general;
 pub mod guards;
 pub mod history;
 pub mod law;
 pub mod newton;
+pub mod normal;
 mod points;
 pub mod preload;
 mod prepare;
 pub mod residual;
 pub mod scenario;
 pub mod simulate;
+pub mod stability;
 pub mod stepper;
 
 pub use law::PenaltyLaw;

@@ -200,6 +200,101 @@ impl ContactPoints {
         self.nodes.len()
     }
 
+    /// Displacement rows along e1's x, y, z (each Nc × m) of the points: the Cartesian DOFs,
+    /// or for a scalar radial DOF `w` along the candidate's outward normal `e_r`, `u = w e_r`.
+    /// The y rows equal [`ContactPoints::rows`].
+    pub fn cartesian_rows(&self, base: &ModalBase) -> [Mat<f64>; 3] {
+        let map = base.dof_map();
+        let m = base.n_modes();
+        let nc = self.len();
+        let mut normal = vec![[0.0; 3]; base.nodes.len()];
+        for c in &base.contact {
+            let len = (c.normal[0] * c.normal[0] + c.normal[1] * c.normal[1] + c.normal[2] * c.normal[2]).sqrt();
+            if len > 0.0 {
+                normal[c.node] = [c.normal[0] / len, c.normal[1] / len, c.normal[2] / len];
+            }
+        }
+        let mut out = [Mat::<f64>::zeros(nc, m), self.rows.clone(), Mat::<f64>::zeros(nc, m)];
+        for (i, &node) in self.nodes.iter().enumerate() {
+            for (d, kind) in [(0usize, DofKind::Ux), (2, DofKind::Uz)] {
+                let row = map[node][kind.code() as usize];
+                let (r, w) = match row {
+                    Some(r) => (Some(r), 1.0),
+                    None => (map[node][DofKind::Radial.code() as usize], normal[node][d]),
+                };
+                if let Some(r) = r {
+                    for k in 0..m {
+                        out[d][(i, k)] = w * base.phi[(r, k)];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether any point has a lateral (z) displacement.
+    pub fn has_lateral_dofs(&self, base: &ModalBase) -> bool {
+        let map = base.dof_map();
+        self.nodes.iter().any(|&n| map[n][DofKind::Uz.code() as usize].is_some())
+    }
+
+    /// Each point's material angle θ (undeformed revolve, about +z from +x) and its tread line
+    /// (points of one lateral position share a line), for transport through the patch.
+    pub fn angles_and_lines(&self, base: &ModalBase) -> (Vec<f64>, Vec<usize>) {
+        let theta: Vec<f64> = self.nodes.iter().map(|&n| base.nodes_undeformed[n][1].atan2(base.nodes_undeformed[n][0])).collect();
+        let tol = 1e-6 * base.rolling_radius_m.max(1e-3);
+        let mut zs: Vec<f64> = self.nodes.iter().map(|&n| base.nodes_undeformed[n][2]).collect();
+        zs.sort_by(|a, b| a.total_cmp(b));
+        zs.dedup_by(|a, b| (*a - *b).abs() <= tol);
+        let line = self.nodes.iter().map(|&n| zs.iter().position(|z| (z - base.nodes_undeformed[n][2]).abs() <= tol).unwrap_or(0)).collect();
+        (theta, line)
+    }
+
+    /// Tributary area of each point, m²: along its tread line half the arc (material angle ×
+    /// radius of the undeformed revolve) to each neighbour (one full spacing at the ends),
+    /// across the lines half the distance to each neighbouring line; a single line (a ring)
+    /// has the width `single_line_width_m`.
+    pub fn tributary_areas(&self, base: &ModalBase, single_line_width_m: f64) -> Vec<f64> {
+        let (theta, line) = self.angles_and_lines(base);
+        let rho: Vec<f64> = self.nodes.iter().map(|&n| base.nodes_undeformed[n][0].hypot(base.nodes_undeformed[n][1])).collect();
+        let nl = line.iter().copied().max().map(|v| v + 1).unwrap_or(0);
+        // Lateral widths of the lines from their mean z.
+        let mut zl = vec![(0.0, 0usize); nl];
+        for (i, &l) in line.iter().enumerate() {
+            zl[l].0 += self.z_m[i];
+            zl[l].1 += 1;
+        }
+        let zc: Vec<f64> = zl.iter().map(|(s, n)| s / (*n).max(1) as f64).collect();
+        let mut order: Vec<usize> = (0..nl).collect();
+        order.sort_by(|&a, &b| zc[a].total_cmp(&zc[b]));
+        let mut width = vec![single_line_width_m; nl];
+        if nl > 1 {
+            for (p, &l) in order.iter().enumerate() {
+                let lo = if p > 0 { zc[l] - zc[order[p - 1]] } else { zc[order[1]] - zc[order[0]] };
+                let hi = if p + 1 < nl { zc[order[p + 1]] - zc[l] } else { zc[l] - zc[order[p - 1]] };
+                width[l] = 0.5 * (lo + hi);
+            }
+        }
+        let mut area = vec![0.0; self.len()];
+        for l in 0..nl {
+            let mut pts: Vec<usize> = (0..self.len()).filter(|&i| line[i] == l).collect();
+            pts.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+            let np = pts.len();
+            for (p, &i) in pts.iter().enumerate() {
+                let len = if np == 1 {
+                    self.spacing_m
+                } else {
+                    let arc = |a: usize, b: usize| (theta[b] - theta[a]) * 0.5 * (rho[a] + rho[b]);
+                    let lo = if p > 0 { arc(pts[p - 1], i) } else { arc(pts[0], pts[1]) };
+                    let hi = if p + 1 < np { arc(i, pts[p + 1]) } else { arc(pts[p - 1], i) };
+                    0.5 * (lo + hi)
+                };
+                area[i] = len * width[l];
+            }
+        }
+        area
+    }
+
     pub fn is_empty(&self) -> bool {
         self.nodes.is_empty()
     }

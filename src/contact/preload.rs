@@ -41,6 +41,7 @@ pub fn solve_static(
     residual: Option<&Mat<f64>>,
     ground: &[f64],
     law: &PenaltyLaw,
+    laws: Option<&[PenaltyLaw]>,
     target: Target,
     newton: &mut Newton,
 ) -> Result<StaticState, ContactError> {
@@ -64,7 +65,10 @@ pub fn solve_static(
     let mut solve_at = |h: f64, forces: &mut Vec<f64>| -> Result<f64, ContactError> {
         evaluations += 1;
         let g: Vec<f64> = ground.iter().map(|y| y - h).collect();
-        let st = newton.solve(law, &g, &hs, forces);
+        let st = match laws {
+            Some(l) => newton.solve_each(l, &g, &hs, forces),
+            None => newton.solve(law, &g, &hs, forces),
+        };
         if !st.converged {
             return Err(ContactError::Numerical(format!(
                 "static contact at hub height {h} m did not converge (residual {:.3e} N after {} iterations)",

@@ -4,6 +4,9 @@
 //! of the rim reactions, the momentum balance and the probes.
 
 use super::foh::FohModal;
+use super::friction::{Brush, BrushSetup};
+use super::scenario::NormalMode;
+use super::stability::{self, Stability};
 use super::newton::Newton;
 use super::preload::{solve_static, Target};
 use super::residual::residual_for;
@@ -89,6 +92,52 @@ impl Simulation {
         let n_steps = (sc.duration_s * sc.sample_rate_hz).round() as usize;
         let mut warnings = Vec::new();
 
+        // Force directions per point: +y only (vertical, frictionless), else Cartesian
+        // [y; x] (a model without lateral DOFs) or [y; x; z].
+        let fr = &sc.contact.friction;
+        let friction = fr.mu > 0.0;
+        let dirs = if sc.contact.normal == NormalMode::Vertical && !friction {
+            1
+        } else if points.has_lateral_dofs(&base) {
+            3
+        } else {
+            2
+        };
+        if dirs > 1 && sc.contact.residual_flexibility {
+            return Err(field(
+                &sc,
+                "contact.residual_flexibility",
+                "the residual flexibility has vertical rows only: not with contact.normal = \"road\" or friction (contact.friction.mu > 0)".into(),
+            ));
+        }
+        // Per unit area: each point's tributary area.
+        let per_area = sc.contact.stiffness_n_per_m3.is_some() || fr.tread_stiffness_n_per_m3.is_some();
+        let areas = if per_area {
+            let width = 2.0 * sc.contact.footprint_half_width_m;
+            if points.lateral_rows == 1 && !(width > 0.0) {
+                let name = if sc.contact.stiffness_n_per_m3.is_some() { "contact.stiffness_n_per_m3" } else { "contact.friction.tread_stiffness_n_per_m3" };
+                return Err(field(&sc, name, "a single tread line (a ring) has no width: set contact.footprint_half_width_m > 0 (half the tread width)".into()));
+            }
+            Some(points.tributary_areas(&base, width))
+        } else {
+            None
+        };
+        let laws: Option<Vec<PenaltyLaw>> = sc.contact.stiffness_n_per_m3.map(|k| {
+            areas.as_ref().unwrap().iter().map(|a| PenaltyLaw { stiffness: k * a, exponent: sc.contact.exponent }).collect()
+        });
+        let cart = points.cartesian_rows(&base);
+        let c_all = if dirs == 1 {
+            points.rows.clone()
+        } else {
+            let nc = points.len();
+            faer::Mat::from_fn(dirs * nc, base.n_modes(), |r, k| {
+                let (b, i) = (r / nc, r % nc);
+                // Blocks [y; x; z] (see `normal::BLOCK`).
+                let comp = [1usize, 0, 2][b];
+                cart[comp][(i, k)]
+            })
+        };
+
         // Critical speed.
         let critical = model.critical_spin_rad_per_s().map(|w| crate::units::m_per_s_to_kmh(w * base.rolling_radius_m));
         if let Some(vc) = critical {
@@ -165,20 +214,25 @@ impl Simulation {
             None
         };
         let g_res = residual.as_ref().map(|r| &r.g);
-        let mut statics = solve_static(&k, &points.rows, g_res, &ground, &law, target, &mut newton)?;
-        let foh = FohModal::new(&model, omega, &points.rows, dt)?;
+        let mut statics = solve_static(&k, &points.rows, g_res, &ground, &law, laws.as_deref(), target, &mut newton)?;
+        let foh = FohModal::new(&model, omega, &c_all, dt)?;
         // Refine the forces at that hub height with the discretised model's own static
         // compliance (equal to C K⁻¹ Cᵀ up to round-off, which a stiff penalty amplifies), so
         // that the first step starts exactly at its fixed point.
         let nc = points.len();
         let mut hf = faer::Mat::<f64>::zeros(nc, nc);
-        let mut col = vec![0.0; nc];
+        // All D·Nc rows of the static response to the vertical forces (the Green path's rest).
+        let mut hf_all = faer::Mat::<f64>::zeros(dirs * nc, nc);
+        let mut col = vec![0.0; dirs * nc];
         for j in 0..nc {
-            let mut e = vec![0.0; nc];
+            let mut e = vec![0.0; dirs * nc];
             e[j] = 1.0;
             foh.static_response(&e, &mut col);
             for i in 0..nc {
                 hf[(i, j)] = col[i];
+            }
+            for i in 0..dirs * nc {
+                hf_all[(i, j)] = col[i];
             }
         }
         let g: Vec<f64> = ground.iter().map(|y| y - statics.hub_height_m).collect();
@@ -186,22 +240,32 @@ impl Simulation {
             Some(gr) => &hf + gr,
             None => hf.clone(),
         };
-        let st = newton.solve(&law, &g, &hf_total, &mut statics.forces_n);
+        let st = match &laws {
+            Some(l) => newton.solve_each(l, &g, &hf_total, &mut statics.forces_n),
+            None => newton.solve(&law, &g, &hf_total, &mut statics.forces_n),
+        };
         if !st.converged {
             return Err(ContactError::Numerical(format!("static refinement did not converge ({st:?})")).into());
         }
         statics.total_n = statics.forces_n.iter().sum();
-        let x0 = foh.to_state(&foh.fixed_point(&statics.forces_n));
+        let mut forces_static_cart = vec![0.0; dirs * nc];
+        forces_static_cart[..nc].copy_from_slice(&statics.forces_n);
+        let x0 = foh.to_state(&foh.fixed_point(&forces_static_cart));
         statics.eta = x0[..base.n_modes()].to_vec();
         let green = if sc.solver == SolverPath::Green {
-            let patch = crate::frequency::Patch { nodes: points.nodes.clone(), normals: vec![[0.0, 1.0, 0.0]; nc] };
+            // One column per point and direction, in the blocks [y; x; z].
+            let dir = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]];
+            let patch = crate::frequency::Patch {
+                nodes: (0..dirs).flat_map(|_| points.nodes.iter().copied()).collect(),
+                normals: (0..dirs).flat_map(|b| std::iter::repeat_n(dir[b], nc)).collect(),
+            };
             let gf = crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
                 .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
             // Static remainder: u_static = H_s F_s = h₀ F_s + rest, with H_s the same static
             // compliance as the modal path's, so both paths start from one equilibrium (G_res F
             // is instantaneous and enters through the step's compliance h₀ + G_res).
-            let rest: Vec<f64> = (0..nc)
-                .map(|a| (0..nc).map(|b| (hf[(a, b)] - gf.h(0, a, b)) * statics.forces_n[b]).sum())
+            let rest: Vec<f64> = (0..dirs * nc)
+                .map(|a| (0..nc).map(|b| (hf_all[(a, b)] - gf.h(0, a, b)) * statics.forces_n[b]).sum())
                 .collect();
             Some((gf, rest))
         } else {
@@ -247,10 +311,13 @@ impl Simulation {
                 })
                 .collect();
             mom_rows[ax] = foh.state_row(&q);
-            mom_force[ax] = (0..points.len())
-                .map(|i| {
-                    let gc: f64 = (0..m).map(|k| gamma[k] * points.rows[(i, k)]).sum();
-                    (if ax == 1 { 1.0 } else { 0.0 }) - gc
+            // Column c = (block b, point i): the force's own share on axis ax, minus Γ·c.
+            mom_force[ax] = (0..c_all.nrows())
+                .map(|c| {
+                    let b = c / points.len();
+                    let gc: f64 = (0..m).map(|k| gamma[k] * c_all[(c, k)]).sum();
+                    let own = (ax == 1 && b == 0) || (ax == 0 && b == 1);
+                    (if own { 1.0 } else { 0.0 }) - gc
                 })
                 .collect();
         }
@@ -261,7 +328,97 @@ impl Simulation {
                 (0..2 * m).map(|j| if j < m { row.iter().map(|&(r, w)| w * base.phi[(r, j)]).sum() } else { 0.0 }).collect();
             probe_rows.push(foh.state_row(&q));
         }
+        // The step's stability bound (DESIGN.md §7a), before any step.
+        let h0_step = match &green {
+            Some((g, _)) => g.h0(),
+            None => foh.h0.clone(),
+        };
+        let mut h_nn = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(i, j)]);
+        if let Some(gr) = g_res {
+            h_nn += gr;
+        }
+        let k_normal: Vec<f64> = (0..nc)
+            .map(|i| {
+                let l = laws.as_ref().map(|l| l[i]).unwrap_or(law);
+                if l.is_linear() {
+                    l.stiffness
+                } else {
+                    // The tangent at twice the largest static overlap (it grows with δ for γ > 1).
+                    let d_max = statics.forces_n.iter().zip(laws.iter().flatten().chain(std::iter::repeat(&law)))
+                        .map(|(f, l)| (f / l.stiffness).powf(1.0 / l.exponent)).fold(0.0, f64::max);
+                    l.slope(2.0 * d_max.max(1e-6))
+                }
+            })
+            .collect();
+        let rho_n = stability::rho(&k_normal, &h_nn);
+        let k_tread: Vec<f64> = match (fr.tread_stiffness_n_per_m3, &areas) {
+            (Some(k), Some(a)) => a.iter().map(|a| k * a).collect(),
+            _ => vec![fr.tread_stiffness_n_per_m; nc],
+        };
+        let rho_t = if friction {
+            let h_xx = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(nc + i, nc + j)]);
+            stability::rho(&k_tread, &h_xx)
+        } else {
+            0.0
+        };
+        let resonance = stability::contact_resonance_hz(rho_n, dt);
+        if sc.contact.stability_check {
+            let (name, which, rho) = if rho_n >= rho_t {
+                (if sc.contact.stiffness_n_per_m3.is_some() { "contact.stiffness_n_per_m3" } else { "contact.stiffness_n_per_m" }, "penalty", rho_n)
+            } else {
+                (if fr.tread_stiffness_n_per_m3.is_some() { "contact.friction.tread_stiffness_n_per_m3" } else { "contact.friction.tread_stiffness_n_per_m" }, "tread", rho_t)
+            };
+            if rho >= stability::RHO_LIMIT {
+                return Err(field(
+                    &sc,
+                    name,
+                    format!(
+                        "this {which} stiffness gives λ_max(k'·h₀) = {rho:.2} at sample_rate_hz = {}, beyond the contact step's stability bound {} (the contact would chatter): use sample_rate_hz ≥ {:.0}, or a stiffness about {:.2} times smaller",
+                        sc.sample_rate_hz,
+                        stability::RHO_LIMIT,
+                        stability::stable_rate_hz(rho, sc.sample_rate_hz),
+                        rho / stability::RHO_SAFE
+                    ),
+                ));
+            }
+        }
+        if resonance < fmax {
+            warnings.push(format!(
+                "the contact resonance (the penalty on the tyre's apparent mass, about {resonance:.0} Hz) lies inside the kept modes (up to {fmax:.0} Hz): the penalty stiffness shapes the response there"
+            ));
+        }
+        let stability = Stability { rho_normal: rho_n, rho_tangential: rho_t, contact_resonance_hz: resonance };
+        let brush = if friction {
+            let (theta, line) = points.angles_and_lines(&base);
+            let eta_s = &statics.eta;
+            let rot = -omega * dt;
+            let (cr, sr) = (rot.cos(), rot.sin());
+            let mut rigid = Vec::with_capacity(nc);
+            let mut shape = Vec::with_capacity(nc);
+            let mut w0 = Vec::with_capacity(nc);
+            for (i, &node) in points.nodes.iter().enumerate() {
+                let x0 = base.nodes_undeformed[node];
+                let up = [x0[0] * cr - x0[1] * sr, x0[0] * sr + x0[1] * cr, x0[2]];
+                rigid.push([x0[0] - up[0] + v * dt, x0[1] - up[1], 0.0]);
+                let d = [base.nodes[node][0] - x0[0], base.nodes[node][1] - x0[1], base.nodes[node][2] - x0[2]];
+                shape.push(d);
+                let mut w = d;
+                for (a, wa) in w.iter_mut().enumerate() {
+                    *wa += (0..base.n_modes()).map(|k| cart[a][(i, k)] * eta_s[k]).sum::<f64>();
+                }
+                w0.push(w);
+            }
+            Some(BrushSetup { mu: fr.mu, k: k_tread, upstream: Brush::upstream_of(&theta, &line, omega * dt), rigid, shape, w0 })
+        } else {
+            None
+        };
         Ok(Simulation {
+            dirs,
+            normal_mode: sc.contact.normal,
+            laws,
+            brush,
+            forces_static_cart,
+            stability,
             probe_labels: sc.output.probes.clone(),
             scenario: sc,
             base,

@@ -72,6 +72,26 @@ newton_max_iter = 50
 # to the instantaneous compliance: u = (h₀ + G_res) F + r (the truncated modes respond
 # quasi-statically), and their static rim reaction to the hub wrench.
 residual_flexibility = false
+# Gap and force direction: "vertical" (+y at every point: the level-road approximation) or
+# "road" (the normal of the footprint-smoothed road where each point touches: slopes, cleat
+# edges, lateral slopes of 3D roads give Fx, Fy and Mx).
+normal = "vertical"
+# Penalty per unit area instead of per point, N/m³ (each point's tributary area: spacing ×
+# width; on a ring the width is 2 × footprint_half_width_m): refining the patch keeps the tyre.
+# stiffness_n_per_m3 = 5.0e9
+# Refuse a penalty beyond the step's stability bound λ_max(k' h₀) < 2 (exit 2, naming a sample
+# rate that works); false runs anyway.
+stability_check = true
+
+[contact.friction]
+# Brush friction: tread elements carried through the patch, stick while |k_t q| ≤ μ F_n,
+# slip at μ F_n. mu = 0 switches friction off (frictionless contact).
+mu = 0.0
+# Tangential stiffness of one point's tread element, N/m (or per unit area, N/m³).
+tread_stiffness_n_per_m = 1.0e6
+# tread_stiffness_n_per_m3 = 5.0e9
+# Stick/slip and normal–tangential iterations per step, at most.
+max_iter = 50
 
 [output]
 # Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
@@ -147,6 +167,67 @@ pub struct ContactParams {
     /// Add the truncated modes' static compliance `G_res` at the contact points.
     #[serde(default)]
     pub residual_flexibility: bool,
+    /// Direction of each point's gap and force: the vertical (+y, today's level-road
+    /// approximation) or the road's normal where the point touches.
+    #[serde(default)]
+    pub normal: NormalMode,
+    /// Penalty per unit area, N/m³ (N/m^(2+γ)): each point's stiffness is this times its
+    /// tributary area; replaces `stiffness_n_per_m` when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_m3: Option<f64>,
+    /// Refuse a penalty beyond the step's stability bound (exit 2); false runs anyway.
+    #[serde(default = "yes")]
+    pub stability_check: bool,
+    /// `[contact.friction]`.
+    #[serde(default)]
+    pub friction: FrictionParams,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `contact.normal`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalMode {
+    /// Every point measures and is loaded along +y (small-slope approximation).
+    #[default]
+    Vertical,
+    /// Along the normal of the footprint-smoothed road where the point touches.
+    Road,
+}
+
+/// `[contact.friction]`: the brush law (see `contact::friction`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionParams {
+    /// Coulomb coefficient μ (0: frictionless, today's contact).
+    #[serde(default)]
+    pub mu: f64,
+    /// Tangential stiffness of one point's tread element, N/m.
+    #[serde(default = "default_tread_stiffness")]
+    pub tread_stiffness_n_per_m: f64,
+    /// Or per unit area, N/m³ (times each point's tributary area); replaces the above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tread_stiffness_n_per_m3: Option<f64>,
+    /// At most this many stick/slip and normal–tangential iterations per step.
+    #[serde(default = "default_friction_iter")]
+    pub max_iter: usize,
+}
+
+fn default_tread_stiffness() -> f64 {
+    1.0e6
+}
+
+fn default_friction_iter() -> usize {
+    50
+}
+
+impl Default for FrictionParams {
+    fn default() -> FrictionParams {
+        FrictionParams { mu: 0.0, tread_stiffness_n_per_m: default_tread_stiffness(), tread_stiffness_n_per_m3: None, max_iter: default_friction_iter() }
+    }
 }
 
 /// `[output]`.
@@ -391,6 +472,21 @@ impl Scenario {
         finite("contact.footprint_half_width_m", c.footprint_half_width_m)?;
         if c.footprint_half_width_m < 0.0 {
             return Err(self.field("contact.footprint_half_width_m", "must be ≥ 0".into()));
+        }
+        if let Some(k) = c.stiffness_n_per_m3 {
+            positive("contact.stiffness_n_per_m3", k)?;
+        }
+        let fr = &c.friction;
+        finite("contact.friction.mu", fr.mu)?;
+        if !(0.0..=10.0).contains(&fr.mu) {
+            return Err(self.field("contact.friction.mu", format!("must lie in [0, 10], got {}", fr.mu)));
+        }
+        positive("contact.friction.tread_stiffness_n_per_m", fr.tread_stiffness_n_per_m)?;
+        if let Some(k) = fr.tread_stiffness_n_per_m3 {
+            positive("contact.friction.tread_stiffness_n_per_m3", k)?;
+        }
+        if fr.max_iter == 0 {
+            return Err(self.field("contact.friction.max_iter", "must be ≥ 1".into()));
         }
         positive("contact.newton_tol_n", c.newton_tol_n)?;
         if c.newton_max_iter == 0 {

@@ -10,7 +10,9 @@
 use super::foh::{FohModal, OutputRows};
 use super::preload::StaticState;
 pub use super::residual::ResidualFlexibility;
-use super::scenario::Scenario;
+use super::friction::BrushSetup;
+use super::scenario::{NormalMode, Scenario};
+use super::stability::Stability;
 use super::stepper::Stepper;
 use super::{ContactPoints, PenaltyLaw};
 use crate::modal_base::{Damping, ModalBase};
@@ -37,6 +39,10 @@ pub struct HubRecord {
     pub fz_momentum_n: f64,
     /// Longitudinal force (ISO X) from the momentum balance, N.
     pub fx_momentum_n: f64,
+    /// Total tangential (friction) force on the tyre along the road's longitudinal tangent, N.
+    pub shear_force_n: f64,
+    /// Friction dissipation of the step (sliding tread elements), W.
+    pub friction_power_w: f64,
 }
 
 /// Full-tyre response frames: modal coordinates at the frame rate (u = Φ η).
@@ -53,6 +59,8 @@ pub struct RunOutput {
     pub records: Vec<HubRecord>,
     /// Contact forces per point at every step (steps × Nc), for the logs.
     pub forces: Vec<f64>,
+    /// Tangential forces per point at every step (steps × nt·Nc), empty without friction.
+    pub shear: Vec<f64>,
     pub frames: Option<Frames>,
     /// Probe displacements (steps × probes), m.
     pub probes: Vec<f64>,
@@ -102,13 +110,24 @@ pub struct Simulation {
     /// The contact forces' direct part of the momentum balance, per axis and point.
     pub(super) mom_force: [Vec<f64>; 2],
     pub(super) probe_rows: OutputRows,
+    /// Force directions per point in the step: 1 (+y), 2 (blocks [y; x]) or 3 ([y; x; z]).
+    pub dirs: usize,
+    pub normal_mode: NormalMode,
+    /// Penalty law per point (per unit area × tributary area), when given.
+    pub laws: Option<Vec<PenaltyLaw>>,
+    /// The brush (friction), when μ > 0.
+    pub brush: Option<BrushSetup>,
+    /// The static forces in the step's blocks (D·Nc; the vertical block holds them).
+    pub forces_static_cart: Vec<f64>,
+    /// The step's stability figures (checked before the run).
+    pub stability: Stability,
 }
 
 impl Simulation {
     /// The initial modal state: the step's own fixed point under the static forces (the
     /// static equilibrium η = K⁻¹CᵀF, η̇ = 0, as the discretised model represents it).
     pub fn initial_state(&self) -> Vec<c64> {
-        self.foh.fixed_point(&self.statics.forces_n)
+        self.foh.fixed_point(&self.forces_static_cart)
     }
 
     /// Step the run. `interrupt` is polled every 256 steps; `progress(t)` is called about a
@@ -129,6 +148,7 @@ impl Simulation {
         let mut stepper = Stepper::new(self);
         let mut records = Vec::with_capacity(self.n_steps);
         let mut forces = Vec::with_capacity(self.n_steps * nc);
+        let mut shear = Vec::new();
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
         let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
@@ -151,6 +171,7 @@ impl Simulation {
                 }
             }
             forces.extend_from_slice(stepper.forces());
+            shear.extend_from_slice(stepper.shear());
             probes.extend_from_slice(stepper.probes());
             if let (Some(fr), true) = (frames.as_mut(), frame) {
                 fr.t_s.push(t);
@@ -164,6 +185,7 @@ impl Simulation {
         let out = RunOutput {
             records,
             forces,
+            shear,
             frames,
             probes,
             cut_short_at_s: cut,

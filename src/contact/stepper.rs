@@ -18,6 +18,7 @@
 //! 6. **Advance** the modal state: `y ← E y + (Eβ₁ + β₀) V⁻¹B F_n`.
 
 use super::foh::StepState;
+use super::general::General;
 use super::guards;
 use super::history::{history_for, History};
 use super::newton::Newton;
@@ -46,6 +47,8 @@ pub struct Stepper<'a> {
     mom: [f64; 2],
     probe_buf: Vec<f64>,
     eta_buf: Vec<f64>,
+    /// Beyond the vertical (road normals, friction): the general solve and its state.
+    general: Option<General>,
     /// Newton iterations in total and at most in one step, and the worst converged residual, N.
     pub newton_total: usize,
     pub newton_max: usize,
@@ -56,7 +59,7 @@ impl<'a> Stepper<'a> {
     /// Start at the static equilibrium (the step's own fixed point under the static forces).
     pub fn new(sim: &'a Simulation) -> Stepper<'a> {
         let nc = sim.points.len();
-        let y = sim.foh.start(&sim.initial_state(), &sim.statics.forces_n);
+        let y = sim.foh.start(&sim.initial_state(), &sim.forces_static_cart);
         let mut h0 = match &sim.green {
             Some((g, _)) => g.h0(),
             None => sim.foh.h0.clone(),
@@ -69,18 +72,19 @@ impl<'a> Stepper<'a> {
         Stepper {
             sim,
             y,
-            r: vec![0.0; nc],
+            r: vec![0.0; sim.dirs * nc],
             g: vec![0.0; nc],
             f_prev: sim.statics.forces_n.clone(),
             f: sim.statics.forces_n.clone(),
             newton: Newton::new(nc, sc.contact.newton_tol_n, sc.contact.newton_max_iter),
             history: sim.green.as_ref().map(|(g, _)| history_for(g)),
-            df: vec![0.0; nc],
+            df: vec![0.0; sim.dirs * nc],
             h0,
             rim: [0.0; 6],
             mom: [0.0; 2],
             probe_buf: vec![0.0; sim.probe_rows.len()],
             eta_buf: Vec::new(),
+            general: (sim.dirs > 1).then(|| General::new(sim)),
             newton_total: 0,
             newton_max: 0,
             newton_worst_residual_n: 0.0,
@@ -88,8 +92,8 @@ impl<'a> Stepper<'a> {
     }
 
     /// Step n (t = n Δt): solve the contact forces, evaluate the outputs, advance the state.
-    /// With `frame`, the modal coordinates η at t_n are kept ([`Stepper::eta`]). On an error
-    /// the state is left as it was before the step.
+    /// With `frame`, the modal coordinates η at t_n are kept ([`Stepper::eta`]). An error
+    /// ends the run (the steps before it are complete).
     pub fn step(&mut self, n: usize, frame: bool) -> Result<HubRecord, ContactError> {
         let sim = self.sim;
         let sc = &sim.scenario;
@@ -105,28 +109,41 @@ impl<'a> Stepper<'a> {
             sim.foh.response(&self.y, &mut self.r);
         }
         guards::check_response(&self.r, &sim.points, t, n)?;
-        let hub = sim.statics.hub_height_m;
-        let s_hub = sim.s0_m + sim.speed_m_per_s * t;
-        for i in 0..nc {
-            let yr = sim.road.footprint_height_m(
-                s_hub + sim.points.x_m[i],
-                sc.road_offset_m + sim.points.z_m[i],
-                sim.half_length_m,
-                sc.contact.footprint_half_width_m,
-                sim.footprint,
-            );
-            self.g[i] = yr - hub - sim.points.y_m[i] - self.r[i];
-        }
-        self.f.copy_from_slice(&self.f_prev);
-        let st = self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f);
-        guards::check_solve(&st, t, n)?;
+        let st = if let Some(gen) = self.general.as_mut() {
+            self.f.copy_from_slice(&self.f_prev);
+            gen.solve(sim, &mut self.newton, &self.h0, &self.r, t, n, &mut self.f)?
+        } else {
+            let hub = sim.statics.hub_height_m;
+            let s_hub = sim.s0_m + sim.speed_m_per_s * t;
+            for i in 0..nc {
+                let yr = sim.road.footprint_height_m(
+                    s_hub + sim.points.x_m[i],
+                    sc.road_offset_m + sim.points.z_m[i],
+                    sim.half_length_m,
+                    sc.contact.footprint_half_width_m,
+                    sim.footprint,
+                );
+                self.g[i] = yr - hub - sim.points.y_m[i] - self.r[i];
+            }
+            self.f.copy_from_slice(&self.f_prev);
+            let st = match &sim.laws {
+                Some(l) => self.newton.solve_each(l, &self.g, &self.h0, &mut self.f),
+                None => self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f),
+            };
+            guards::check_solve(&st, t, n)?;
+            st
+        };
         self.newton_total += st.iterations;
         self.newton_max = self.newton_max.max(st.iterations);
         self.newton_worst_residual_n = self.newton_worst_residual_n.max(st.residual_n);
-        let f = &self.f;
+        // The forces in the step's Cartesian blocks (the normal forces themselves for +y only).
+        let f: &[f64] = match &self.general {
+            Some(g) => &g.fcart,
+            None => &self.f,
+        };
         // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
         let mut w = [0.0; 6];
-        let total: f64 = f.iter().sum();
+        let total: f64 = self.f.iter().sum();
         sim.mom_rows.eval(&self.y, f, &mut self.mom);
         for ax in 0..2 {
             self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
@@ -151,13 +168,13 @@ impl<'a> Stepper<'a> {
         guards::check_wrench(&wrench, t, n)?;
         // Committed from here on: the step succeeded.
         if let Some(h) = self.history.as_mut() {
-            for i in 0..nc {
-                self.df[i] = f[i] - sim.statics.forces_n[i];
+            for i in 0..f.len() {
+                self.df[i] = f[i] - sim.forces_static_cart[i];
             }
             h.push(&self.df);
         }
         let (mut first, mut last, mut active) = (usize::MAX, 0, 0);
-        for (i, fi) in f.iter().enumerate() {
+        for (i, fi) in self.f.iter().enumerate() {
             if *fi > 0.0 {
                 first = first.min(i);
                 last = i;
@@ -166,6 +183,16 @@ impl<'a> Stepper<'a> {
         }
         let length = if active > 0 { sim.points.x_m[last] - sim.points.x_m[first] + sim.points.spacing_m } else { 0.0 };
         let mom_iso = e1_to_iso8855([self.mom[0], self.mom[1], 0.0]);
+        let (mut shear, mut friction_power) = (0.0, 0.0);
+        if let Some(gen) = self.general.as_mut() {
+            gen.commit(&self.h0, &self.f, sim.dt_s);
+            shear = gen.shear_total_n(nc);
+            friction_power = gen.brush.as_ref().map(|b| b.dissipation_w).unwrap_or(0.0);
+        }
+        let f: &[f64] = match &self.general {
+            Some(g) => &g.fcart,
+            None => &self.f,
+        };
         let record = HubRecord {
             t_s: t,
             wrench,
@@ -175,6 +202,8 @@ impl<'a> Stepper<'a> {
             newton_iterations: st.iterations,
             fz_momentum_n: mom_iso[2],
             fx_momentum_n: mom_iso[0],
+            shear_force_n: shear,
+            friction_power_w: friction_power,
         };
         if !sim.probe_rows.is_empty() {
             sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
@@ -192,6 +221,15 @@ impl<'a> Stepper<'a> {
     /// The contact forces of the last finished step, N (one per point).
     pub fn forces(&self) -> &[f64] {
         &self.f_prev
+    }
+
+    /// The tangential forces of the last finished step (nt·Nc: longitudinal t₁ for every
+    /// point, then lateral t₂ on 3D bases), N; empty without friction.
+    pub fn shear(&self) -> &[f64] {
+        match &self.general {
+            Some(g) if g.brush.is_some() => &g.ft,
+            _ => &[],
+        }
     }
 
     /// The probe displacements of the last finished step, m.

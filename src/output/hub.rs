@@ -88,6 +88,18 @@ pub struct Summary {
     pub rolling_resistance_coefficient: f64,
     /// −mean(Fx), N (0 for frictionless contact on a level road: no tangential force).
     pub mean_minus_fx_n: f64,
+    /// Contact direction ("vertical" or "road") and the friction coefficient (0: none).
+    pub contact_normal: String,
+    pub friction_mu: f64,
+    /// Mean total tangential (friction) force on the tyre along the road, N, and the mean
+    /// friction dissipation, W.
+    pub mean_shear_force_n: f64,
+    pub mean_friction_power_w: f64,
+    /// The contact step's stability ratios λ_max(k'h₀) (normal penalty, tread; bound 2) and
+    /// the penalty's contact resonance, Hz.
+    pub contact_stability_rho: f64,
+    pub friction_stability_rho: f64,
+    pub contact_resonance_hz: f64,
     pub newton_iterations_total: usize,
     pub newton_iterations_mean: f64,
     pub newton_iterations_max: usize,
@@ -142,6 +154,13 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         rolling_resistance_force_n: rr_force,
         rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
         mean_minus_fx_n: -ch(0).mean,
+        contact_normal: format!("{:?}", sim.normal_mode).to_lowercase(),
+        friction_mu: sc.contact.friction.mu,
+        mean_shear_force_n: r.iter().map(|x| x.shear_force_n).sum::<f64>() / r.len().max(1) as f64,
+        mean_friction_power_w: r.iter().map(|x| x.friction_power_w).sum::<f64>() / r.len().max(1) as f64,
+        contact_stability_rho: sim.stability.rho_normal,
+        friction_stability_rho: sim.stability.rho_tangential,
+        contact_resonance_hz: sim.stability.contact_resonance_hz,
         newton_iterations_total: out.newton_total,
         newton_iterations_mean: out.newton_total as f64 / r.len().max(1) as f64,
         newton_iterations_max: out.newton_max,

@@ -13,6 +13,7 @@
 //! | [`TOPIC_WRENCH`] | ROS 2 `std_msgs/msg/Float64MultiArray` (CDR) | every step | fx, fy, fz N, mx, my, mz N·m (ISO 8855, tyre on hub) |
 //! | [`TOPIC_SUMMARY`] | same | every step | total contact force N, contact length m, points in contact, Newton iterations |
 //! | [`TOPIC_PRESSURE`] | same | every step | contact line load per point, N/m (force / point spacing), points in x order |
+//! | [`TOPIC_SHEAR`] | same | every step (friction runs) | tangential force per point on the tyre, N, along the road's longitudinal tangent (then the lateral one on 3D bases), points in x order |
 //! | [`TOPIC_TF`] | `foxglove.FrameTransform` | frame rate | `road` → `hub` |
 //! | [`TOPIC_SURFACE`] | `foxglove.PointCloud` | frame rate | nodes at deformed geometry + scale·u (frame `hub`), field `u_n` (outward normal displacement, m) and an RGBA colour of it |
 //! | [`TOPIC_SCENE`] | `foxglove.SceneUpdate` | frame rate | the tyre's circumferential lines, contact-force arrows (frame `hub`), the road profile under the tyre (frame `road`) |
@@ -42,6 +43,7 @@ pub use cdr::{float64_multi_array, FLOAT64_MULTI_ARRAY, FLOAT64_MULTI_ARRAY_MSG}
 pub const TOPIC_WRENCH: &str = "/hub/wrench";
 pub const TOPIC_SUMMARY: &str = "/contact/summary";
 pub const TOPIC_PRESSURE: &str = "/contact/pressure";
+pub const TOPIC_SHEAR: &str = "/contact/shear";
 pub const TOPIC_TF: &str = "/tf";
 pub const TOPIC_SURFACE: &str = "/tyre/surface";
 pub const TOPIC_SCENE: &str = "/tyre/scene";
@@ -50,6 +52,8 @@ pub const TOPIC_SCENE: &str = "/tyre/scene";
 pub const WRENCH_LABEL: &str = "fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm";
 pub const SUMMARY_LABEL: &str = "contact_force_n,contact_length_m,points_in_contact,newton_iterations";
 pub const PRESSURE_LABEL: &str = "line_load_n_per_m";
+pub const SHEAR_LABEL: &str = "shear_longitudinal_n";
+pub const SHEAR_LABEL_3D: &str = "shear_longitudinal_n,shear_lateral_n";
 
 /// Surface frame rate when the scenario asks for none (`output.frame_rate_hz = 0`).
 pub const DEFAULT_FRAME_RATE_HZ: f64 = 250.0;
@@ -261,6 +265,15 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
     let ch_wrench = log.channel(TOPIC_WRENCH, ros, "cdr", &[("fields", WRENCH_LABEL), ("axes", "ISO 8855, force and moment of the tyre on the hub")])?;
     let ch_summary = log.channel(TOPIC_SUMMARY, ros, "cdr", &[("fields", SUMMARY_LABEL)])?;
     let ch_pressure = log.channel(TOPIC_PRESSURE, ros, "cdr", &[("fields", PRESSURE_LABEL), ("order", "contact points by increasing x (rear to front)")])?;
+    let nc_shear = sim.points.len();
+    let shear_nt = if nc_shear > 0 && !out.records.is_empty() { out.shear.len() / (out.records.len() * nc_shear) } else { 0 };
+    let shear_label = if shear_nt == 2 { SHEAR_LABEL_3D } else { SHEAR_LABEL };
+    let ch_shear = if shear_nt > 0 {
+        Some(log.channel(TOPIC_SHEAR, ros, "cdr", &[("fields", shear_label), ("order", "contact points by increasing x (rear to front); longitudinal block, then lateral"), ("unit", "N, force of the road on the tyre along the road's tangents")])?)
+    } else {
+        None
+    };
+    let mut shear_buf = vec![0.0; shear_nt * nc_shear];
     let frames = out.frames.as_ref().filter(|f| !f.t_s.is_empty());
     let chans = if frames.is_some() {
         Some((
@@ -307,6 +320,15 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
             line_load[j] = f[i] / sim.points.spacing_m;
         }
         log.array(ch_pressure, t_ns, PRESSURE_LABEL, &line_load)?;
+        if let Some(ch) = ch_shear {
+            let sh = &out.shear[n * shear_nt * nc..(n + 1) * shear_nt * nc];
+            for c in 0..shear_nt {
+                for (j, &i) in order.iter().enumerate() {
+                    shear_buf[c * nc + j] = sh[c * nc + i];
+                }
+            }
+            log.array(ch, t_ns, shear_label, &shear_buf)?;
+        }
 
         let (Some(fr), Some((ch_tf, ch_surface, ch_scene))) = (frames, chans) else { continue };
         if next_frame >= fr.t_s.len() || time_ns(fr.t_s[next_frame]) != t_ns {

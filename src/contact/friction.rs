@@ -1,0 +1,320 @@
+//! Friction: a brush of tread elements (bristles) carried through the patch in the Eulerian
+//! frame, with stick and slip.
+//!
+//! Each contact point i carries the deflection `q_i` of its tread element: the tangential
+//! offset of the element's base (the carcass material point) from its tip (stuck to the road).
+//! The tip sticks while the element's force stays inside the Coulomb cone; the force on the
+//! tyre is
+//!
+//! ```text
+//! stick:  F_t = −k_t q,                 |k_t q| ≤ μ F_n
+//! slip:   F_t = −μ F_n q/|q|,           q = −F_t/k_t   (the element saturates)
+//! ```
+//!
+//! an elastic–perfectly-plastic bristle: the limit of the LuGre model (Canudas de Wit et al.;
+//! its distributed form by Deur) with σ₁ = σ₂ = 0 and a constant friction coefficient, which is
+//! the brush model of tyre mechanics (Pacejka, *Tyre and Vehicle Dynamics*, ch. 3) with a
+//! compliant carcass under it. The deflection obeys the transport equation of the Eulerian
+//! frame, `∂q/∂t + Ω ∂q/∂θ = v_slip` (stick), with the slip velocity of the base relative to
+//! the road `v_slip = Ω ẑ × X⁰ + (∂/∂t + Ω ∂/∂θ) u + v e_x` (rigid rotation, the deformation's
+//! material rate, and the road moving at −v under the hub). It is integrated along the
+//! material path over one step (semi-Lagrangian, unconditionally stable for the transport):
+//!
+//! ```text
+//! q_trial,i = q^n(θ_i − ΩΔt) + [X⁰_i − R(−ΩΔt) X⁰_i] + v Δt e_x + w_i^{n+1} − w^n(θ_i − ΩΔt)
+//! ```
+//!
+//! with `w = (X − X⁰) + u` the displacement of the material point from the undeformed revolve
+//! (the static shape of a loaded base plus the modal response), values at the upstream angle
+//! interpolated linearly between the points of the same tread line, `q = 0` for material that
+//! enters the patch or is out of contact, and the rigid part exact. `w^{n+1} = d + r + H₀ F` is
+//! implicit: the tangential forces of all points enter through the instantaneous compliance,
+//! and the stick/slip sets are found by an active-set iteration ([`Brush::solve`]).
+
+use super::newton::SmallLu;
+
+/// Where point i's material was one step earlier, along its tread line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Upstream {
+    /// Between points `j0` and `j1` of the same line, weight `w` on `j1`.
+    Between { j0: usize, j1: usize, w: f64 },
+    /// Outside the line's points (material entering the patch): `q = 0`, `w` held at `at`.
+    Outside { at: usize },
+}
+
+/// Stick or slip of one point (in contact).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum State {
+    Stick,
+    /// Sliding, the force along the unit direction (in the tangent components).
+    Slip([f64; 2]),
+}
+
+/// The brush state of a run and its scratch.
+pub struct Brush {
+    pub nc: usize,
+    /// Tangential components per point: 1 (longitudinal) or 2 (and lateral).
+    pub nt: usize,
+    pub mu: f64,
+    /// Tread (bristle) stiffness per point, N/m.
+    pub k: Vec<f64>,
+    pub upstream: Vec<Upstream>,
+    /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x`, e1, m.
+    pub rigid: Vec<[f64; 3]>,
+    /// `X_i − X⁰_i`: the base's static shape against the undeformed revolve, e1, m.
+    pub shape: Vec<[f64; 3]>,
+    /// Deflection of each element after the last finished step (e1), m.
+    pub q: Vec<[f64; 3]>,
+    /// `w = shape + u` after the last finished step (e1), m.
+    pub w: Vec<[f64; 3]>,
+    /// The trial part known before the solve: `q_up + rigid + shape + r − w_up` (e1).
+    pub base: Vec<[f64; 3]>,
+    state: Vec<State>,
+    /// Friction dissipation of the last step, W.
+    pub dissipation_w: f64,
+    /// Points sliding at the last step.
+    pub sliding: usize,
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Outcome of one tangential solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BrushStats {
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+impl Brush {
+    /// Upstream locations of the material at each point one step earlier: `theta[i]` the
+    /// points' material angles, `line[i]` their tread line, `dtheta = −ΩΔt` the material's
+    /// angular travel over a step (measured back from the point: the upstream angle is
+    /// `θ_i + ΩΔt·(−1)·(−1)`, i.e. `θ_i − ΩΔt`).
+    pub fn upstream_of(theta: &[f64], line: &[usize], omega_dt: f64) -> Vec<Upstream> {
+        let nc = theta.len();
+        (0..nc)
+            .map(|i| {
+                let target = theta[i] - omega_dt;
+                let mut members: Vec<usize> = (0..nc).filter(|&j| line[j] == line[i]).collect();
+                members.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+                let (lo, hi) = (members[0], members[members.len() - 1]);
+                if omega_dt == 0.0 {
+                    return Upstream::Between { j0: i, j1: i, w: 0.0 };
+                }
+                if target > theta[hi] {
+                    return Upstream::Outside { at: hi };
+                }
+                if target < theta[lo] {
+                    return Upstream::Outside { at: lo };
+                }
+                for p in members.windows(2) {
+                    let (a, b) = (p[0], p[1]);
+                    if target >= theta[a] && target <= theta[b] {
+                        let w = if theta[b] > theta[a] { (target - theta[a]) / (theta[b] - theta[a]) } else { 0.0 };
+                        return Upstream::Between { j0: a, j1: b, w };
+                    }
+                }
+                Upstream::Between { j0: i, j1: i, w: 0.0 }
+            })
+            .collect()
+    }
+
+    /// Before the solve: `base_i = q_up + rigid + shape + r_i − w_up` from the last step's
+    /// state and this step's history response `r` (e1 per point).
+    pub fn predict(&mut self, r: &[[f64; 3]]) {
+        for i in 0..self.nc {
+            let (q_up, w_up) = match self.upstream[i] {
+                Upstream::Between { j0, j1, w } => {
+                    let mut q = [0.0; 3];
+                    let mut u = [0.0; 3];
+                    for c in 0..3 {
+                        q[c] = (1.0 - w) * self.q[j0][c] + w * self.q[j1][c];
+                        u[c] = (1.0 - w) * self.w[j0][c] + w * self.w[j1][c];
+                    }
+                    (q, u)
+                }
+                Upstream::Outside { at } => ([0.0; 3], self.w[at]),
+            };
+            for c in 0..3 {
+                self.base[i][c] = q_up[c] + self.rigid[i][c] + self.shape[i][c] + r[i][c] - w_up[c];
+            }
+        }
+    }
+
+    /// The tangential forces for given normal forces: `fn_[i]` (N, ≥ 0), tangents `t[i][c]`,
+    /// `tt` the tangential compliance between points (`(c, i)` row, `(e, j)` column, index
+    /// `c·Nc + i`: `t_{ic}ᵀ H₀[i, j] t_{je}`), `bn[c·Nc + i]` the tangential displacement that the
+    /// normal forces cause (`t_{ic}ᵀ Σ_j H₀[i, j] n_j F_{n,j}`). Writes `ft[c·Nc + i]`, N.
+    pub fn solve(&mut self, fn_: &[f64], t: &[[[f64; 3]; 2]], tt: &[f64], bn: &[f64], ft: &mut [f64], max_iter: usize) -> BrushStats {
+        let (nc, nt) = (self.nc, self.nt);
+        let n = nc * nt;
+        // Trial offsets b = t·base + bn.
+        let mut b = vec![0.0; n];
+        for c in 0..nt {
+            for i in 0..nc {
+                b[c * nc + i] = dot(&t[i][c], &self.base[i]) + bn[c * nc + i];
+            }
+        }
+        let active: Vec<usize> = (0..nc).filter(|&i| fn_[i] > 0.0).collect();
+        for i in 0..nc {
+            if fn_[i] <= 0.0 {
+                self.state[i] = State::Stick;
+                for c in 0..nt {
+                    ft[c * nc + i] = 0.0;
+                }
+            }
+        }
+        let idx: Vec<usize> = (0..nt).flat_map(|c| active.iter().map(move |&i| c * nc + i)).collect();
+        let na = idx.len();
+        let mut it = 0;
+        loop {
+            it += 1;
+            // The linear system over the active unknowns.
+            let mut a = vec![0.0; na * na];
+            let mut rhs = vec![0.0; na];
+            for (p, &row) in idx.iter().enumerate() {
+                let i = row % nc;
+                let c = row / nc;
+                match self.state[i] {
+                    State::Stick => {
+                        let k = self.k[i];
+                        for (q, &col) in idx.iter().enumerate() {
+                            a[p * na + q] = k * tt[row * n + col];
+                        }
+                        a[p * na + p] += 1.0;
+                        rhs[p] = -k * b[row];
+                    }
+                    State::Slip(d) => {
+                        a[p * na + p] = 1.0;
+                        rhs[p] = self.mu * fn_[i] * d[c];
+                    }
+                }
+            }
+            if na > 0 {
+                SmallLu::new(na, a).solve_in_place(&mut rhs);
+            }
+            for (p, &row) in idx.iter().enumerate() {
+                ft[row] = rhs[p];
+            }
+            // Each point's stick trial with the others' forces as they are:
+            // F_tr = −(I + k T_ii)⁻¹ k (b_i + Σ_{j≠i} T_ij F_j).
+            let mut changed = false;
+            for &i in &active {
+                let k = self.k[i];
+                let mut e = [0.0; 2];
+                let mut tii = [[0.0; 2]; 2];
+                for c in 0..nt {
+                    let row = c * nc + i;
+                    let mut s = b[row];
+                    for &col in &idx {
+                        s += tt[row * n + col] * ft[col];
+                    }
+                    for d in 0..nt {
+                        tii[c][d] = tt[row * n + d * nc + i];
+                        s -= tii[c][d] * ft[d * nc + i];
+                    }
+                    e[c] = k * s;
+                }
+                let tr = if nt == 1 {
+                    [-e[0] / (1.0 + k * tii[0][0]), 0.0]
+                } else {
+                    let (a11, a12, a21, a22) = (1.0 + k * tii[0][0], k * tii[0][1], k * tii[1][0], 1.0 + k * tii[1][1]);
+                    let det = a11 * a22 - a12 * a21;
+                    [-(a22 * e[0] - a12 * e[1]) / det, -(a11 * e[1] - a21 * e[0]) / det]
+                };
+                let mag = (tr[0] * tr[0] + tr[1] * tr[1]).sqrt();
+                let limit = self.mu * fn_[i];
+                let new = if mag > limit { State::Slip([tr[0] / mag, tr[1] / mag]) } else { State::Stick };
+                let same = match (self.state[i], new) {
+                    (State::Stick, State::Stick) => true,
+                    (State::Slip(a), State::Slip(b)) => (a[0] - b[0]).abs() + (a[1] - b[1]).abs() < 1e-12,
+                    _ => false,
+                };
+                if !same {
+                    changed = true;
+                    self.state[i] = new;
+                }
+            }
+            if !changed {
+                return BrushStats { iterations: it, converged: true };
+            }
+            if it >= max_iter {
+                return BrushStats { iterations: it, converged: false };
+            }
+        }
+    }
+
+    /// After a successful step: the elements' new deflections (`q = −F_t/k`, 0 out of
+    /// contact), the material's `w = shape + u` (`u` the points' displacement at the step's
+    /// end, `r` its part without the step's forces), and the friction dissipation: a sliding
+    /// element's tip travels the distance between the stuck-tip offset and its deflection,
+    /// against μF_n.
+    pub fn commit(&mut self, u: &[[f64; 3]], r: &[[f64; 3]], fn_: &[f64], t: &[[[f64; 3]; 2]], ft: &[f64], dt_s: f64) {
+        let (nc, nt) = (self.nc, self.nt);
+        self.dissipation_w = 0.0;
+        self.sliding = 0;
+        for i in 0..nc {
+            let mut qn = [0.0; 3];
+            if fn_[i] > 0.0 {
+                for c in 0..nt {
+                    for a in 0..3 {
+                        qn[a] -= ft[c * nc + i] * t[i][c][a] / self.k[i];
+                    }
+                }
+                if let State::Slip(_) = self.state[i] {
+                    self.sliding += 1;
+                    let mut d2 = 0.0;
+                    for c in 0..nt {
+                        let stuck: f64 = (0..3).map(|a| t[i][c][a] * (self.base[i][a] + u[i][a] - r[i][a])).sum();
+                        let qc = -ft[c * nc + i] / self.k[i];
+                        d2 += (stuck - qc) * (stuck - qc);
+                    }
+                    self.dissipation_w += self.mu * fn_[i] * d2.sqrt() / dt_s;
+                }
+            } else {
+                self.state[i] = State::Stick;
+            }
+            self.q[i] = qn;
+            for a in 0..3 {
+                self.w[i][a] = self.shape[i][a] + u[i][a];
+            }
+        }
+    }
+}
+
+/// What preparation builds for the brush: everything but the running state.
+#[derive(Debug, Clone)]
+pub struct BrushSetup {
+    pub mu: f64,
+    /// Tread stiffness per point, N/m.
+    pub k: Vec<f64>,
+    pub upstream: Vec<Upstream>,
+    pub rigid: Vec<[f64; 3]>,
+    pub shape: Vec<[f64; 3]>,
+    /// `w` at the static start: shape + the static displacement.
+    pub w0: Vec<[f64; 3]>,
+}
+
+impl BrushSetup {
+    /// The brush at the static start (no deflection), `nt` tangential components per point.
+    pub fn start(&self, nt: usize) -> Brush {
+        let nc = self.k.len();
+        Brush {
+            nc,
+            nt,
+            mu: self.mu,
+            k: self.k.clone(),
+            upstream: self.upstream.clone(),
+            rigid: self.rigid.clone(),
+            shape: self.shape.clone(),
+            q: vec![[0.0; 3]; nc],
+            w: self.w0.clone(),
+            base: vec![[0.0; 3]; nc],
+            state: vec![State::Stick; nc],
+            dissipation_w: 0.0,
+            sliding: 0,
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! The contact solve beyond the vertical: forces along each point's road normal and, with
+//! friction, tangential forces from the brush — one implicit step (DESIGN.md §7a).
+//!
+//! Unknowns: the normal forces `F_n` (Nc) and the tangential forces `F_t` (1 or 2 per point).
+//! The displacement of the points at the step's end is `u = r + H₀ f`, with the Cartesian
+//! force vector `f = Σ_i (F_{n,i} n_i + Σ_c F_{t,ic} t_ic)`. Block Gauss–Seidel between the two:
+//!
+//! 1. normal: `F_n = p(γ − N F_n)`, `γ_i = (h_i − h_hub − Y_i) n_{y,i} − n_i · (r_i + (H₀ f_t)_i)`,
+//!    `N_ij = n_iᵀ H₀[i, j] n_j` — Newton on the active set, as the vertical contact;
+//! 2. tangential: the brush's stick/slip solve with the normal forces' tangential displacement
+//!    `t · (H₀ f_n)` ([`super::friction::Brush::solve`]);
+//!
+//! until the tangential forces change by less than the Newton tolerance. Without friction
+//! one normal solve is the step.
+
+use super::friction::{Brush, BrushStats};
+use super::guards;
+use super::newton::{Newton, NewtonStats};
+use super::normal::{apply, block, quad, smoothed_slopes, Frame, BLOCK};
+use super::scenario::NormalMode;
+use super::simulate::Simulation;
+use super::ContactError;
+use faer::Mat;
+
+/// Scratch and state of the general contact solve.
+pub struct General {
+    pub dirs: usize,
+    pub nt: usize,
+    pub frames: Vec<Frame>,
+    frames_set: bool,
+    /// `N` (Nc × Nc) and `T` ((nt·Nc)², row-major).
+    nmat: Mat<f64>,
+    tmat: Vec<f64>,
+    gv: Vec<f64>,
+    gamma: Vec<f64>,
+    pub rc: Vec<[f64; 3]>,
+    /// Cartesian forces (D·Nc) and displacements.
+    pub fcart: Vec<f64>,
+    ucart: Vec<f64>,
+    /// Tangential forces (nt·Nc), the previous iterate, the normal forces' tangential part.
+    pub ft: Vec<f64>,
+    ft_new: Vec<f64>,
+    bn: Vec<f64>,
+    pub brush: Option<Brush>,
+}
+
+impl General {
+    pub fn new(sim: &Simulation) -> General {
+        let nc = sim.points.len();
+        let dirs = sim.dirs;
+        let nt = if dirs == 3 { 2 } else { 1 };
+        General {
+            dirs,
+            nt,
+            frames: vec![Frame::LEVEL; nc],
+            frames_set: false,
+            nmat: Mat::zeros(nc, nc),
+            tmat: vec![0.0; nt * nc * nt * nc],
+            gv: vec![0.0; nc],
+            gamma: vec![0.0; nc],
+            rc: vec![[0.0; 3]; nc],
+            fcart: sim.forces_static_cart.clone(),
+            ucart: vec![0.0; dirs * nc],
+            ft: vec![0.0; nt * nc],
+            ft_new: vec![0.0; nt * nc],
+            bn: vec![0.0; nt * nc],
+            brush: sim.brush.as_ref().map(|b| b.start(nt)),
+        }
+    }
+
+    /// Cartesian force vector from normal forces `fnr` and tangential `ft` (either may be skipped).
+    fn assemble(&mut self, nc: usize, fnr: Option<&[f64]>, ft: Option<&[f64]>) {
+        self.fcart.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..nc {
+            let fr = &self.frames[i];
+            let mut v = [0.0; 3];
+            if let Some(f) = fnr {
+                for a in 0..3 {
+                    v[a] += f[i] * fr.n[a];
+                }
+            }
+            if let Some(t) = ft {
+                for c in 0..self.nt {
+                    for a in 0..3 {
+                        v[a] += t[c * nc + i] * fr.t[c][a];
+                    }
+                }
+            }
+            for a in 0..3 {
+                if BLOCK[a] < self.dirs {
+                    self.fcart[BLOCK[a] * nc + i] = v[a];
+                }
+            }
+        }
+    }
+
+    fn cart(&self, x: &[f64], nc: usize, i: usize) -> [f64; 3] {
+        let mut v = [0.0; 3];
+        for a in 0..3 {
+            if BLOCK[a] < self.dirs {
+                v[a] = x[BLOCK[a] * nc + i];
+            }
+        }
+        v
+    }
+
+    /// Solve step n's forces: `r` the patch response without the step's force (D·Nc),
+    /// `f` (Nc) the normal forces (start guess in, solution out). Returns the normal solve's
+    /// statistics (iterations summed over the outer iterations).
+    pub fn solve(&mut self, sim: &Simulation, newton: &mut Newton, h0: &Mat<f64>, r: &[f64], t_s: f64, step: usize, f: &mut [f64]) -> Result<NewtonStats, ContactError> {
+        let sc = &sim.scenario;
+        let nc = sim.points.len();
+        let hub = sim.statics.hub_height_m;
+        let s_hub = sim.s0_m + sim.speed_m_per_s * t_s;
+        let lateral = self.dirs == 3;
+        let hl = sim.half_length_m.max(0.5 * sim.road.spacing_m());
+        let hw = if sc.contact.footprint_half_width_m > 0.0 {
+            sc.contact.footprint_half_width_m
+        } else {
+            0.5 * sim.road.lateral_spacing_m().unwrap_or(0.0)
+        };
+        let mut changed = !self.frames_set;
+        for i in 0..nc {
+            let (s, z) = (s_hub + sim.points.x_m[i], sc.road_offset_m + sim.points.z_m[i]);
+            let yr = sim.road.footprint_height_m(s, z, sim.half_length_m, sc.contact.footprint_half_width_m, sim.footprint);
+            self.gv[i] = yr - hub - sim.points.y_m[i];
+            let fr = match sim.normal_mode {
+                NormalMode::Vertical => Frame::LEVEL,
+                NormalMode::Road => {
+                    let (a, b) = smoothed_slopes(&sim.road, s, z, hl, hw, sim.half_length_m, sc.contact.footprint_half_width_m, sim.footprint);
+                    Frame::from_slopes(a, b, lateral)
+                }
+            };
+            if fr != self.frames[i] {
+                changed = true;
+                self.frames[i] = fr;
+            }
+            self.rc[i] = self.cart(r, nc, i);
+        }
+        if changed {
+            self.frames_set = true;
+            let nt = self.nt;
+            for j in 0..nc {
+                for i in 0..nc {
+                    let b = block(h0, nc, self.dirs, i, j);
+                    let (fi, fj) = (&self.frames[i], &self.frames[j]);
+                    self.nmat[(i, j)] = quad(&fi.n, &b, &fj.n);
+                    for c in 0..nt {
+                        for e in 0..nt {
+                            self.tmat[(c * nc + i) * nt * nc + e * nc + j] = quad(&fi.t[c], &b, &fj.t[e]);
+                        }
+                    }
+                }
+            }
+            newton.clear_cache();
+        }
+        if let Some(br) = self.brush.as_mut() {
+            br.predict(&self.rc);
+        }
+        let max_outer = sc.contact.friction.max_iter;
+        let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
+        for outer in 0..max_outer {
+            // Normal: γ with the tangential forces' displacement.
+            let has_ft = self.brush.is_some() && self.ft.iter().any(|v| *v != 0.0);
+            if has_ft {
+                let ft = std::mem::take(&mut self.ft);
+                self.assemble(nc, None, Some(&ft[..]));
+                self.ft = ft;
+                apply(h0, &self.fcart, &mut self.ucart);
+            } else {
+                self.ucart.iter_mut().for_each(|v| *v = 0.0);
+            }
+            for i in 0..nc {
+                let fr = &self.frames[i];
+                let u = self.cart(&self.ucart, nc, i);
+                let ru = [self.rc[i][0] + u[0], self.rc[i][1] + u[1], self.rc[i][2] + u[2]];
+                self.gamma[i] = self.gv[i] * fr.n[1] - (fr.n[0] * ru[0] + fr.n[1] * ru[1] + fr.n[2] * ru[2]);
+            }
+            let st = match &sim.laws {
+                Some(l) => newton.solve_each(l, &self.gamma, &self.nmat, f),
+                None => newton.solve(&sim.law, &self.gamma, &self.nmat, f),
+            };
+            guards::check_solve(&st, t_s, step)?;
+            total.iterations += st.iterations;
+            total.residual_n = total.residual_n.max(st.residual_n);
+            if self.brush.is_none() {
+                break;
+            }
+            // Tangential: the normal forces' tangential displacement, then stick/slip.
+            self.assemble(nc, Some(&*f), None);
+            apply(h0, &self.fcart, &mut self.ucart);
+            for i in 0..nc {
+                let u = self.cart(&self.ucart, nc, i);
+                for c in 0..self.nt {
+                    let t = &self.frames[i].t[c];
+                    self.bn[c * nc + i] = t[0] * u[0] + t[1] * u[1] + t[2] * u[2];
+                }
+            }
+            let frames_t: Vec<[[f64; 3]; 2]> = self.frames.iter().map(|fr| fr.t).collect();
+            let br = self.brush.as_mut().expect("friction");
+            let bs: BrushStats = br.solve(f, &frames_t, &self.tmat, &self.bn, &mut self.ft_new, max_outer);
+            if !bs.converged {
+                return Err(ContactError::Numerical(format!(
+                    "t = {t_s:.6} s (step {step}): the stick/slip sets did not settle in {} iterations (contact.friction.max_iter)",
+                    bs.iterations
+                )));
+            }
+            let delta = self.ft.iter().zip(&self.ft_new).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            std::mem::swap(&mut self.ft, &mut self.ft_new);
+            if delta <= sc.contact.newton_tol_n && outer > 0 {
+                break;
+            }
+            if outer + 1 == max_outer {
+                return Err(ContactError::NoConvergence { t_s, step, iterations: outer + 1, residual_n: delta });
+            }
+        }
+        let ft = std::mem::take(&mut self.ft);
+        self.assemble(nc, Some(&*f), if self.brush.is_some() { Some(&ft[..]) } else { None });
+        self.ft = ft;
+        Ok(total)
+    }
+
+    /// After a successful step: the brush's new deflections from the final forces.
+    pub fn commit(&mut self, h0: &Mat<f64>, f: &[f64], dt_s: f64) {
+        let nc = f.len();
+        if self.brush.is_none() {
+            return;
+        }
+        apply(h0, &self.fcart, &mut self.ucart);
+        let u: Vec<[f64; 3]> = (0..nc)
+            .map(|i| {
+                let h = self.cart(&self.ucart, nc, i);
+                [self.rc[i][0] + h[0], self.rc[i][1] + h[1], self.rc[i][2] + h[2]]
+            })
+            .collect();
+        let frames_t: Vec<[[f64; 3]; 2]> = self.frames.iter().map(|fr| fr.t).collect();
+        let ft = self.ft.clone();
+        let br = self.brush.as_mut().unwrap();
+        br.commit(&u, &self.rc, f, &frames_t, &ft, dt_s);
+    }
+
+    /// Total longitudinal (t₁) tangential force, N.
+    pub fn shear_total_n(&self, nc: usize) -> f64 {
+        self.ft[..nc].iter().sum()
+    }
+}
