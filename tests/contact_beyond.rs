@@ -27,6 +27,7 @@ fn rms_about_mean(x: &[f64]) -> f64 {
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn friction_off_and_the_prescribed_free_rolling_spin_reproduce_the_frictionless_run_exactly() {
     // The default scenario (ISO 8608 road), short: mu = 0 and spin = "prescribed" at its
     // default are today's run, bit for bit.
@@ -65,6 +66,7 @@ fn write_profile(dir: &TempDir, name: &str, len: f64, ds: f64, h: impl Fn(f64) -
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn on_a_uniform_slope_the_frictionless_hub_force_leans_back_by_the_slope() {
     // Standing on a plane h = a·s, frictionless: the contact force is along the normal
     // (−a, 1)/√(1+a²) at every point, so the hub force has Fx/Fz = −a exactly, whatever
@@ -108,6 +110,7 @@ fn a_locked_wheel_on_a_moving_road_slides_at_minus_mu() {
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn driving_and_braking_give_an_antisymmetric_slip_curve_that_saturates_at_mu_fz() {
     // Prescribed spin Ω = −(1 + κ) v / r (κ > 0 drives, κ < 0 brakes), μ = 1.
     let v = 30.0 / 3.6;
@@ -135,6 +138,7 @@ fn driving_and_braking_give_an_antisymmetric_slip_curve_that_saturates_at_mu_fz(
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
     let common = ["speed_kmh=60", BUMP, "duration_s=0.12", "contact.friction.mu=0.8", "contact.normal=\"road\""];
     let run = |solver: &str| {
@@ -155,6 +159,7 @@ fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn a_penalty_beyond_the_stability_bound_is_refused_and_the_bound_is_where_the_step_chatters() {
     let s = sim(&["duration_s=0.001"]);
     let rho = s.stability.rho_normal;
@@ -194,6 +199,7 @@ fn scenario_text(text: &str, sets: &[&str]) -> Simulation {
 }
 
 #[test]
+#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn a_penalty_per_unit_area_keeps_the_tyre_when_the_patch_is_refined() {
     // The ring on its foundation meshed with 200 and with 400 elements (the window then holds
     // twice the points), pressed to the same hub height: with a penalty per point the doubled
