@@ -142,7 +142,8 @@ class Result:
     ``t_s`` (n,), ``wrench`` (n, 6) = [Fx, Fy, Fz (N), Mx, My, Mz (N·m)], ISO 8855, the tyre on
     the hub; ``contact_force_n``, ``contact_length_m``, ``points_in_contact``,
     ``newton_iterations``, ``fz_momentum_n`` (the momentum-balance check on Fz),
-    ``fx_momentum_n``; ``point_forces_n`` (n, contact points); ``probes`` ({label: (n,)} for
+    ``fx_momentum_n``; ``shear_force_n`` and ``friction_power_w`` (friction, zero without it);
+    ``point_forces_n`` (n, contact points) and ``point_shear_n`` (with friction); ``probes`` ({label: (n,)} for
     ``output.probes``); ``frames_t_s`` and ``frames_eta`` (frames × modes) when
     ``output.frame_rate_hz`` is set; ``summary`` (dict, as ``summary.json``);
     ``scenario_toml`` (the scenario as run); ``warnings``.
@@ -166,6 +167,10 @@ class Result:
         self.summary: Dict[str, Any] = json.loads(d["summary_json"])
         self.scenario_toml: str = d["scenario_toml"]
         self.warnings: List[str] = list(d["warnings"])
+        # Whatever else the run reports (e.g. shear_force_n, friction_power_w, point_shear_n).
+        for k, v in d.items():
+            if k not in ("probe_labels", "probes_m", "frame_t_s", "frame_eta", "summary_json") and not hasattr(self, k):
+                setattr(self, k, v)
 
     def to_pandas(self) -> Any:
         """The run as a pandas DataFrame with ``hub.csv``'s columns (pandas must be installed)."""

@@ -166,6 +166,12 @@ fn run_dict<'py>(py: Python<'py>, run: &rolltyre::api::Completed) -> PyResult<Bo
     d.set_item("newton_iterations", rec.iter().map(|r| r.newton_iterations as i64).collect::<Vec<_>>().into_pyarray(py))?;
     d.set_item("fz_momentum_n", col(&|r| r.fz_momentum_n).into_pyarray(py))?;
     d.set_item("fx_momentum_n", col(&|r| r.fx_momentum_n).into_pyarray(py))?;
+    d.set_item("shear_force_n", col(&|r| r.shear_force_n).into_pyarray(py))?;
+    d.set_item("friction_power_w", col(&|r| r.friction_power_w).into_pyarray(py))?;
+    if n > 0 && !run.output.shear.is_empty() {
+        let w = run.output.shear.len() / n;
+        d.set_item("point_shear_n", Array2::from_shape_vec((n, w), run.output.shear.clone()).unwrap().into_pyarray(py))?;
+    }
     let nc = if n > 0 { run.output.forces.len() / n } else { 0 };
     d.set_item("point_forces_n", Array2::from_shape_vec((n, nc), run.output.forces.clone()).unwrap().into_pyarray(py))?;
     let np = run.probe_labels.len();
