@@ -12,6 +12,8 @@
 //! | `road_erd` | ERD |
 //! | `road_crg` | OpenCRG, text and binary (`KD_Definition` formats) |
 //! | `road_toml` | `.road.toml` composition (parsed and composed) |
+//! | `road_rdf` | Adams/TeimOrbit `.rdf` (2D road types, 3D shell) |
+//! | `road_obj` | Wavefront OBJ mesh road (parsed, the parry3d `TriMesh` built) |
 //! | `scenario_toml` | scenario TOML (with an inline road, composed) |
 //! | `model_toml` | model TOML (parsed, checked; small rings also built) |
 //! | `modal_base` | the `.npz` modal-base file |
@@ -21,7 +23,7 @@ use std::path::Path;
 
 /// The fuzz targets, by name (the file names in `fuzz/fuzz_targets/` and the corpus folders).
 pub const TARGETS: &[&str] =
-    &["road_csv", "road_erd", "road_crg", "road_toml", "scenario_toml", "model_toml", "modal_base", "calculix"];
+    &["road_csv", "road_erd", "road_crg", "road_toml", "road_rdf", "road_obj", "scenario_toml", "model_toml", "modal_base", "calculix"];
 
 /// Run target `name` on `data`: `Ok` when the input was accepted, `Err(message)` when refused.
 /// Panics only on an unknown target name (a programming error) — or on a bug it found.
@@ -40,6 +42,8 @@ pub fn run(name: &str, data: &[u8]) -> Result<(), String> {
         "road_erd" => crate::road::parse_road(Path::new("fuzz.erd"), data).map(drop).map_err(|e| e.to_string()),
         "road_crg" => crate::road::parse_road(Path::new("fuzz.crg"), data).map(drop).map_err(|e| e.to_string()),
         "road_toml" => crate::road::parse_road(Path::new("fuzz.road.toml"), data).map(drop).map_err(|e| e.to_string()),
+        "road_rdf" => crate::road::parse_road(Path::new("fuzz.rdf"), data).map(drop).map_err(|e| e.to_string()),
+        "road_obj" => crate::road::parse_road(Path::new("fuzz.obj"), data).map(drop).map_err(|e| e.to_string()),
         "scenario_toml" => scenario(data),
         "model_toml" => model(data),
         "modal_base" => crate::modal_base::format::from_bytes(data, Path::new("fuzz.npz")).map(drop).map_err(|e| e.to_string()),

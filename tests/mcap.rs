@@ -148,10 +148,11 @@ fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
 }
 
 /// The shipped Foxglove layout plots what the log has: every Plot path names a logged array
-/// topic and an element inside its label list, and the 3D panel colours by the surface field.
+/// topic and an element inside its label list (or the whole line-load array), and the 3D
+/// panel colours the surface by the per-point colours the writer logs (`rgba-fields`).
 #[test]
 fn foxglove_layout_plots_logged_channels() {
-    use rolltyre::output::mcap::{SUMMARY_LABEL, TOPIC_SUMMARY, TOPIC_SURFACE, TOPIC_WRENCH, WRENCH_LABEL};
+    use rolltyre::output::mcap::{SUMMARY_LABEL, TOPIC_PRESSURE, TOPIC_SUMMARY, TOPIC_SURFACE, TOPIC_WRENCH, WRENCH_LABEL};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("foxglove/rolltyre-layout.json");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let panels = v["configById"].as_object().unwrap();
@@ -160,9 +161,16 @@ fn foxglove_layout_plots_logged_channels() {
         if !id.starts_with("Plot!") {
             continue;
         }
+        assert!(cfg["foxglovePanelTitle"].as_str().is_some_and(|t| !t.is_empty()), "{id}: no foxglovePanelTitle");
         for p in cfg["paths"].as_array().unwrap() {
             let s = p["value"].as_str().unwrap();
             let (topic, rest) = s.split_once(".data[").unwrap_or_else(|| panic!("{id}: path {s} is not TOPIC.data[i]"));
+            if rest == ":]" {
+                assert_eq!(topic, TOPIC_PRESSURE, "{id}: only the line load is plotted as a whole array");
+                assert_eq!(cfg["xAxisVal"], "index", "{id}: the line load is plotted against the point index");
+                plotted.push("line_load".to_string());
+                continue;
+            }
             let i: usize = rest.trim_end_matches(']').parse().unwrap();
             let label = match topic {
                 t if t == TOPIC_WRENCH => WRENCH_LABEL,
@@ -174,9 +182,9 @@ fn foxglove_layout_plots_logged_channels() {
         }
     }
     plotted.sort();
-    assert_eq!(plotted, ["contact_force_n", "fx_n", "fz_n", "my_nm"], "plotted elements");
+    assert_eq!(plotted, ["contact_force_n", "fx_n", "fz_n", "line_load", "my_nm"], "plotted elements");
     let three_d = panels.iter().find(|(id, _)| id.starts_with("3D!")).expect("a 3D panel").1;
-    assert_eq!(three_d["topics"][TOPIC_SURFACE]["colorField"], "u_n");
+    assert_eq!(three_d["topics"][TOPIC_SURFACE]["colorMode"], "rgba-fields");
     assert_eq!(three_d["followTf"], "hub");
 }
 

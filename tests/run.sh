@@ -2,9 +2,8 @@
 # The one test command (README): installs what the tests need when it is missing, then runs
 # every test. Needs only the Rust toolchain; as root it installs Debian packages itself.
 #   fonts-dejavu-core  text in the PNG/SVG plots
-#   python3-venv       a virtual environment (.venv) with numpy, for the independent readers,
-#                      and the MCAP readers: mcap, mcap-ros2-support, mcap-protobuf-support,
-#                      rerun-sdk (its `rerun` CLI converts the logs)
+#   python3-venv       a virtual environment (.venv) with the independent readers, pinned in
+#                      the block below
 #   calculix-ccx       CalculiX 2.20 (ccx), for the 3D tyre tests (tests/fe.rs)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,13 +21,39 @@ if ((${#need_apt[@]})); then
   fi
 fi
 
-py_pkgs=(numpy mcap mcap-ros2-support mcap-protobuf-support rerun-sdk)
-py_mods='import numpy, mcap, mcap_ros2, mcap_protobuf, rerun'
-if [[ ! -x .venv/bin/python ]] || ! .venv/bin/python -c "$py_mods" >/dev/null 2>&1; then
-  echo "tests/run.sh: creating .venv with ${py_pkgs[*]}"
+# ---- Python readers (issue 21, formats): every reader pinned to the version the tests were
+# checked with; a .venv holding other versions is brought to these. To move on, change a pin
+# here and rerun this script.
+#   numpy, mcap, mcap-ros2-support, mcap-protobuf-support, protobuf: the MCAP checks
+#   rerun-sdk      its `rerun` CLI imports the MCAP logs
+#   rpc3-file      reads hub.rsp (RPC III); tqdm is its dependency
+#   pyuff          reads hub.uff (UFF dataset 58)
+#   foxglove-sdk   foxglove.layouts: the schema the Foxglove layout is checked against
+py_pins=(
+  numpy==2.4.6
+  mcap==1.6.0
+  mcap-ros2-support==0.6.0
+  mcap-protobuf-support==0.6.0
+  protobuf==7.37.0
+  rerun-sdk==0.46.1
+  rpc3-file==1.0.0rc6
+  tqdm==4.70.1
+  pyuff==2.5.8
+  foxglove-sdk==0.30.3
+)
+py_pinned_ok() {
+  .venv/bin/python - "${py_pins[@]}" <<'PY' >/dev/null 2>&1
+import sys
+from importlib.metadata import version
+sys.exit(0 if all(version(p.split("==")[0]) == p.split("==")[1] for p in sys.argv[1:]) else 1)
+PY
+}
+if [[ ! -x .venv/bin/python ]] || ! py_pinned_ok; then
+  echo "tests/run.sh: installing into .venv: ${py_pins[*]}"
   [[ -x .venv/bin/python ]] || python3 -m venv .venv
-  .venv/bin/pip install -q --disable-pip-version-check "${py_pkgs[@]}"
+  .venv/bin/pip install -q --disable-pip-version-check "${py_pins[@]}"
 fi
+# ---- end of the Python readers block
 
 export ROLLTYRE_PYTHON="$PWD/.venv/bin/python"
 cargo test "$@"

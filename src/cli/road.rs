@@ -197,7 +197,7 @@ pub struct Analysis {
 fn uniform_centre_line(r: &Road) -> (Vec<f64>, Vec<f64>, f64) {
     let dx = r.spacing_m();
     let (s, h) = r.centre_line();
-    if matches!(r.geometry.s_axis(), road::Axis::Uniform { .. }) {
+    if matches!(r.geometry.s_axis(), Some(road::Axis::Uniform { .. })) {
         return (s, h, dx);
     }
     let (s0, s1) = r.s_range_m();

@@ -162,6 +162,7 @@ pub(super) fn planned_outputs(sim: &Simulation, dir: &Path, npz: bool) -> Vec<Pa
     if sc.output.plots {
         names.extend(crate::output::hub::PLOT_FILES);
     }
+    names.extend(sc.exchange_formats().into_iter().map(|f| f.file_name()));
     names.into_iter().map(|n| dir.join(n)).collect()
 }
 
@@ -209,8 +210,12 @@ pub(super) fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::Ru
         let path = dir.join("response.npz");
         crate::fsutil::atomic_write(&path, &to_npz_bytes(&members)).map_err(io(&path))?;
     }
+    if !out.records.is_empty() {
+        crate::output::exchange::write_all(dir, sim, &out.records, &sc.exchange_formats())?;
+    }
     if sc.output.plots {
-        plot_hub(dir, &out.records, sc.sample_rate_hz, &format!("{} at {} km/h", sim.base.name, sc.speed_kmh))?;
+        let angle = crate::output::hub::nominal_wheel_angle_rad(&out.records, sim.omega_rad_per_s);
+        plot_hub(dir, &out.records, sc.sample_rate_hz, &angle, &format!("{} at {} km/h", sim.base.name, sc.speed_kmh))?;
     }
     Ok(())
 }

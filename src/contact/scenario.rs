@@ -87,6 +87,9 @@ probes = []
 mcap = false
 # Scale on the displacement u = Φη when the surface is drawn in the MCAP (1 = true size).
 mcap_displacement_scale = 1.0
+# Exchange files of the hub wrench (docs/formats.md): "rsp" (RPC III, hub.rsp), "uff"
+# (UFF dataset 58, hub.uff), "tydex" (TYDEX W-axis, hub.tdx).
+exchange = []
 "#;
 
 /// Which implicit contact path to run.
@@ -156,6 +159,9 @@ pub struct OutputParams {
     /// Scale on u = Φη for the surface drawn in the MCAP (1 = true size).
     #[serde(default = "one")]
     pub mcap_displacement_scale: f64,
+    /// Exchange files of the hub wrench: "rsp", "uff", "tydex" (see `output::exchange`).
+    #[serde(default)]
+    pub exchange: Vec<String>,
 }
 
 fn one() -> f64 {
@@ -399,7 +405,23 @@ impl Scenario {
         if let Some(Damping::Modal { ratio }) = &self.damping {
             finite("damping.ratio", *ratio)?;
         }
+        for e in &self.output.exchange {
+            if crate::output::exchange::ExchangeFormat::parse(e).is_none() {
+                return Err(self.field("output.exchange", format!("'{e}' is not an exchange format (expected \"rsp\", \"uff\" or \"tydex\")")));
+            }
+        }
         Ok(())
+    }
+
+    /// The exchange formats asked for, in order, without repeats.
+    pub fn exchange_formats(&self) -> Vec<crate::output::exchange::ExchangeFormat> {
+        let mut v = Vec::new();
+        for f in self.output.exchange.iter().filter_map(|e| crate::output::exchange::ExchangeFormat::parse(e)) {
+            if !v.contains(&f) {
+                v.push(f);
+            }
+        }
+        v
     }
 
     /// Resolve a path given in the scenario against its directory.

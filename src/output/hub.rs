@@ -1,6 +1,8 @@
 //! The hub wrench of a rolling run: CSV, summary, plots.
 
+use super::nvh_plots::{psd_plot, third_octave_plot};
 use super::plot::{xy_plot, Series};
+use super::spectrum::{default_segment_len, order_spectrum, third_octave_levels, welch_psd, BandLevel, Psd};
 use super::OutputError;
 use crate::contact::simulate::{HubRecord, RunOutput, Simulation};
 use plotters::style::RGBColor;
@@ -102,6 +104,40 @@ pub struct Summary {
     /// The error that stopped the run early, if one did.
     pub stopped_by: Option<String>,
     pub warnings: Vec<String>,
+    /// Welch PSD settings and ⅓-octave band levels of Fz and Fx (see [`super::spectrum`]).
+    pub spectra: SpectraSummary,
+}
+
+/// The NVH part of the summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpectraSummary {
+    /// Welch segment length (samples), its frequency resolution and the number of averages.
+    pub psd_segment_len: usize,
+    pub psd_resolution_hz: f64,
+    pub psd_segments: usize,
+    /// ⅓-octave band levels of Fz, dB re 1 N (IEC 61260-1 base-10 bands the PSD resolves).
+    pub fz_third_octave_db: Vec<BandLevel>,
+    /// The same for Fx.
+    pub fx_third_octave_db: Vec<BandLevel>,
+}
+
+/// Welch PSD (default segments) of channel `k` of the records.
+pub fn channel_psd(records: &[HubRecord], k: usize, fs: f64) -> Option<Psd> {
+    let x: Vec<f64> = records.iter().map(|r| r.wrench[k]).collect();
+    welch_psd(&x, fs, default_segment_len(x.len()))
+}
+
+/// The spectra part of the summary.
+pub fn spectra_summary(records: &[HubRecord], fs: f64) -> SpectraSummary {
+    let fz = channel_psd(records, 2, fs);
+    let fx = channel_psd(records, 0, fs);
+    SpectraSummary {
+        psd_segment_len: fz.as_ref().map(|p| p.segment_len).unwrap_or(0),
+        psd_resolution_hz: fz.as_ref().map(|p| p.resolution_hz).unwrap_or(0.0),
+        psd_segments: fz.as_ref().map(|p| p.segments).unwrap_or(0),
+        fz_third_octave_db: fz.as_ref().map(third_octave_levels).unwrap_or_default(),
+        fx_third_octave_db: fx.as_ref().map(third_octave_levels).unwrap_or_default(),
+    }
 }
 
 /// Summarise a run.
@@ -154,6 +190,7 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         cut_short_at_s: out.cut_short_at_s,
         stopped_by: out.stopped_by.clone(),
         warnings: sim.warnings.clone(),
+        spectra: spectra_summary(r, sc.sample_rate_hz),
     }
 }
 
@@ -175,11 +212,17 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64) -> Vec<(f64, f64)> {
     spec.iter().enumerate().map(|(k, c)| (k as f64 * fs / n as f64, 2.0 * c.norm() / wsum)).collect()
 }
 
-/// The plots [`plot_hub`] writes: hub force against time, and its spectrum.
-pub const PLOT_FILES: [&str; 2] = ["hub_force.png", "hub_spectrum.png"];
+/// The plots [`plot_hub`] writes: hub force against time, its Welch PSD, ⅓-octave band
+/// levels, and the order spectrum against wheel rotation (when the run covers a revolution).
+pub const PLOT_FILES: [&str; 4] = ["hub_force.png", "hub_spectrum.png", "hub_third_octave.png", "hub_orders.png"];
 
-/// Hub-force time series and spectrum plots.
-pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
+/// The wheel angle of each record: the nominal `|Ω| t` (a prescribed spin).
+pub fn nominal_wheel_angle_rad(records: &[HubRecord], spin_rad_per_s: f64) -> Vec<f64> {
+    records.iter().map(|r| spin_rad_per_s.abs() * r.t_s).collect()
+}
+
+/// Hub-force plots (see [`PLOT_FILES`]); `wheel_angle_rad` per record for the order plot.
+pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f64], title: &str) -> Result<(), OutputError> {
     if records.len() < 2 {
         return Ok(());
     }
@@ -205,19 +248,58 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Resu
         ],
         &[],
     )?;
-    let z: Vec<f64> = fz.iter().map(|p| p.1).collect();
-    let spec = amplitude_spectrum(&z, fs);
-    let fmax = 1000.0f64.min(fs / 2.0);
-    let pts: Vec<(f64, f64)> = spec.into_iter().filter(|p| p.0 > 0.0 && p.0 <= fmax).map(|(f, a)| (f, 20.0 * (a.max(1e-9)).log10())).collect();
-    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    xy_plot(
+    let red = RGBColor(200, 30, 30);
+    let blue = RGBColor(30, 70, 200);
+    let (Some(pz), Some(px)) = (channel_psd(records, 2, fs), channel_psd(records, 0, fs)) else {
+        return Ok(());
+    };
+    let fmax = 5000.0f64.min(fs / 2.0);
+    let db = |p: &Psd| -> Vec<(f64, f64)> {
+        p.frequency_hz.iter().zip(&p.density).filter(|(f, _)| **f > 0.0 && **f <= fmax).map(|(f, d)| (*f, 10.0 * d.max(1e-30).log10())).collect()
+    };
+    let how = format!("Welch, Hann, {} × {} samples, Δf = {:.2} Hz", pz.segments, pz.segment_len, pz.resolution_hz);
+    psd_plot(
         &dir.join(PLOT_FILES[1]),
-        &format!("Vertical hub force spectrum: {title}"),
-        "frequency (Hz)",
-        "amplitude (dB re 1 N, Hann)",
-        (0.0, fmax),
-        (lo.max(hi - 120.0) - 3.0, hi + 3.0),
-        &[Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: pts, line: true }],
-        &[],
-    )
+        &format!("Hub force PSD ({how}): {title}"),
+        (pz.resolution_hz, fmax),
+        &[
+            Series { label: "Fz".into(), color: red, points: db(&pz), line: true },
+            Series { label: "Fx".into(), color: blue, points: db(&px), line: true },
+        ],
+    )?;
+    third_octave_plot(
+        &dir.join(PLOT_FILES[2]),
+        &format!("Hub force, 1/3-octave bands (IEC 61260-1): {title}"),
+        &[("Fz".into(), red, third_octave_levels(&pz)), ("Fx".into(), blue, third_octave_levels(&px))],
+    )?;
+    // Orders: resampled at about the time sampling's density per revolution.
+    let revs_per_s = wheel_angle_rad.last().map(|a| (a - wheel_angle_rad[0]).abs() / std::f64::consts::TAU / t1.max(1e-12)).unwrap_or(0.0);
+    if revs_per_s > 0.0 {
+        let per_rev = ((fs / revs_per_s).round() as usize).clamp(64, 1 << 20);
+        let z: Vec<f64> = records.iter().map(|r| r.wrench[2]).collect();
+        if let Some(o) = order_spectrum(&z, wheel_angle_rad, per_rev) {
+            let qmax = (1000.0 / revs_per_s).min(0.5 * per_rev as f64).max(1.0);
+            let pts: Vec<(f64, f64)> = o
+                .order
+                .iter()
+                .zip(&o.amplitude)
+                .filter(|(q, _)| **q > 0.0 && **q <= qmax)
+                .map(|(q, a)| (*q, 20.0 * a.max(1e-9).log10()))
+                .collect();
+            let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+            if lo.is_finite() {
+                xy_plot(
+                    &dir.join(PLOT_FILES[3]),
+                    &format!("Fz orders of wheel rotation ({} rev, Hann): {title}", o.revolutions),
+                    "order (cycles per wheel revolution)",
+                    "amplitude (dB re 1 N)",
+                    (0.0, qmax),
+                    (lo.max(hi - 100.0) - 3.0, hi + 3.0),
+                    &[Series { label: "Fz".into(), color: red, points: pts, line: true }],
+                    &[],
+                )?;
+            }
+        }
+    }
+    Ok(())
 }

@@ -1,10 +1,13 @@
 //! Outputs: CSV tables, plots and MCAP logs. Every file is written atomically (temporary file, then
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
+pub mod exchange;
 pub mod hub;
 pub mod frequency_plots;
 pub mod mcap;
+pub mod nvh_plots;
 pub mod plot;
+pub mod spectrum;
 mod table;
 
 pub use table::{write_csv, CsvTable};

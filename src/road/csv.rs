@@ -107,6 +107,14 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
                 writeln!(w)?;
             }
         }
+        Geometry::Mesh(_) => {
+            // A mesh is written as its centre line (a 2D profile at its vertices' s).
+            let (s, h) = road.centre_line();
+            writeln!(w, "s_m,height_m")?;
+            for (s, h) in s.iter().zip(&h) {
+                writeln!(w, "{s:.6},{h:.9}")?;
+            }
+        }
     }
     Ok(())
 }

@@ -21,6 +21,8 @@
 //! | `.erd` | UMTRI/ProVAL ERD text file (first channel) |
 //! | `.crg` | ASAM OpenCRG, text LRFI/LDFI or binary KRBI/KDBI (see [`crg`] for conventions) |
 //! | `.road.toml` | composed sections: flat, cleat, cosine bump, step, ISO 8608 random |
+//! | `.rdf` | Adams/TeimOrbit road: 2D road types, or a 3D shell of triangles (see [`rdf`]) |
+//! | `.obj` | Wavefront OBJ triangle mesh, Z up (see [`mesh`]) |
 //!
 //! **Lateral sign.** OpenCRG's `v` is positive to the *left* of the reference line; our `z` is
 //! positive to the *right*, so `z = −v` and `s = u − u_start`.
@@ -35,7 +37,10 @@ mod csv;
 mod erd;
 pub mod iri;
 pub mod iso8608;
+pub mod mesh;
+mod obj;
 pub mod plot;
+pub mod rdf;
 mod surface;
 mod text;
 
@@ -97,6 +102,8 @@ enum Format {
     TwoColumn,
     Erd,
     Crg,
+    Rdf,
+    Obj,
 }
 
 fn road_format(path: &Path) -> Result<Format, RoadError> {
@@ -110,10 +117,12 @@ fn road_format(path: &Path) -> Result<Format, RoadError> {
         "txt" | "dat" | "prn" => Format::TwoColumn,
         "erd" => Format::Erd,
         "crg" => Format::Crg,
+        "rdf" => Format::Rdf,
+        "obj" => Format::Obj,
         _ => {
             return Err(RoadError::file(
                 path,
-                format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg or .road.toml)"),
+                format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg, .rdf, .obj or .road.toml)"),
             ))
         }
     })
@@ -135,6 +144,8 @@ pub fn parse_road(path: &Path, bytes: &[u8]) -> Result<Road, RoadError> {
         Format::Csv => csv::read_csv(path, text()?),
         Format::TwoColumn => text::read_two_column(path, text()?),
         Format::Erd => erd::read_erd(path, text()?),
+        Format::Rdf => rdf::read_rdf(path, text()?),
+        Format::Obj => obj::read_obj(path, text()?),
         Format::Crg => {
             if bytes.is_empty() {
                 return Err(RoadError::file(path, "empty file"));

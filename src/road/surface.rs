@@ -8,6 +8,7 @@
 //! stage checks `s_range_m()` before rolling.
 
 use super::axis::Axis;
+use super::mesh::MeshRoad;
 
 /// What a grid returns beyond its sampled range along one axis (OpenCRG `BORDER_MODE_U/V`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +66,8 @@ pub struct Surface {
 pub enum Geometry {
     Profile(Profile),
     Surface(Surface),
+    /// A triangle mesh (OBJ, `.rdf` 3D shell): heights and normals of its top surface.
+    Mesh(Box<MeshRoad>),
 }
 
 /// Where a query falls along one axis after applying the border mode: a cell and fraction, or
@@ -219,6 +222,7 @@ impl Geometry {
         match self {
             Geometry::Profile(p) => p.height_m(s_m),
             Geometry::Surface(g) => g.height_m(s_m, z_m),
+            Geometry::Mesh(m) => m.height_m(s_m, z_m),
         }
     }
 
@@ -228,6 +232,7 @@ impl Geometry {
         match self {
             Geometry::Profile(p) => [p.slope(s_m), 0.0],
             Geometry::Surface(g) => g.slope(s_m, z_m),
+            Geometry::Mesh(m) => m.slope(s_m, z_m),
         }
     }
 
@@ -235,6 +240,9 @@ impl Geometry {
     /// with s along x: `(−∂h/∂s, 1, −∂h/∂z) / ‖·‖`.
     #[inline]
     pub fn normal(&self, s_m: f64, z_m: f64) -> [f64; 3] {
+        if let Geometry::Mesh(m) = self {
+            return m.normal(s_m, z_m);
+        }
         let [a, b] = self.slope(s_m, z_m);
         let n = (1.0 + a * a + b * b).sqrt();
         [-a / n, 1.0 / n, -b / n]
@@ -243,8 +251,13 @@ impl Geometry {
     /// The sampled s range (m). Since readers map the first sample to s = 0 this is (0, length)
     /// for files; composed roads start at 0 too.
     pub fn s_range_m(&self) -> (f64, f64) {
-        let ax = self.s_axis();
-        (ax.first(), ax.last())
+        match self {
+            Geometry::Mesh(m) => m.s_range_m(),
+            _ => {
+                let ax = self.s_axis().expect("grids have an s axis");
+                (ax.first(), ax.last())
+            }
+        }
     }
 
     /// The sampled lateral range (m), `None` for a 2D profile (valid at any z).
@@ -252,26 +265,32 @@ impl Geometry {
         match self {
             Geometry::Profile(_) => None,
             Geometry::Surface(g) => Some((g.z.first(), g.z.last())),
+            Geometry::Mesh(m) => Some(m.z_range_m()),
         }
     }
 
-    /// Mean sample spacing along s (m).
+    /// Mean sample spacing along s (m); for a mesh, its s range over its vertex count.
     pub fn spacing_m(&self) -> f64 {
-        self.s_axis().mean_step()
+        match self {
+            Geometry::Mesh(m) => m.spacing_m(),
+            _ => self.s_axis().expect("grids have an s axis").mean_step(),
+        }
     }
 
     /// Mean lateral spacing (m), `None` for a profile.
     pub fn lateral_spacing_m(&self) -> Option<f64> {
         match self {
-            Geometry::Profile(_) => None,
+            Geometry::Profile(_) | Geometry::Mesh(_) => None,
             Geometry::Surface(g) => Some(g.z.mean_step()),
         }
     }
 
-    pub fn s_axis(&self) -> &Axis {
+    /// The s axis of a grid (`None` for a mesh).
+    pub fn s_axis(&self) -> Option<&Axis> {
         match self {
-            Geometry::Profile(p) => &p.s,
-            Geometry::Surface(g) => &g.s,
+            Geometry::Profile(p) => Some(&p.s),
+            Geometry::Surface(g) => Some(&g.s),
+            Geometry::Mesh(_) => None,
         }
     }
 
@@ -299,6 +318,21 @@ impl Geometry {
                 g.z.mean_step(),
                 if matches!(g.z, Axis::Nodes(_)) { " (non-uniform z)" } else { "" }
             ),
+            Geometry::Mesh(m) => {
+                let (z0, z1) = m.z_range_m();
+                let (h0, h1) = m.h_range_m();
+                format!(
+                    "3D triangle mesh: {} vertices, {} triangles, s {:.4}..{:.4} m, z {:.4}..{:.4} m, heights {:.4}..{:.4} m",
+                    m.vertices_m.len(),
+                    m.triangles.len(),
+                    s0,
+                    s1,
+                    z0,
+                    z1,
+                    h0,
+                    h1
+                )
+            }
         }
     }
 
@@ -320,6 +354,9 @@ impl Geometry {
     pub fn footprint_height_m(&self, s_m: f64, z_m: f64, half_length_m: f64, half_width_m: f64, mode: FootprintMode) -> f64 {
         let hl = half_length_m.abs();
         let hw = half_width_m.abs();
+        if let Geometry::Mesh(m) = self {
+            return mesh_footprint(m, s_m, z_m, hl, hw, mode);
+        }
         match mode {
             FootprintMode::Point => self.height_m(s_m, z_m),
             FootprintMode::Average => {
@@ -327,6 +364,7 @@ impl Geometry {
                 let mut wsum = 0.0;
                 match self {
                     Geometry::Profile(p) => return p.mean_m(s_m - hl, s_m + hl),
+                    Geometry::Mesh(_) => unreachable!("handled above"),
                     Geometry::Surface(g) => g.s.for_each_break(s_m - hl, s_m + hl, |s, ws| {
                         g.z.for_each_break(z_m - hw, z_m + hw, |z, wz| {
                             sum += ws * wz * g.height_m(s, z);
@@ -340,6 +378,7 @@ impl Geometry {
                 let mut m = f64::NEG_INFINITY;
                 match self {
                     Geometry::Profile(p) => p.s.for_each_break(s_m - hl, s_m + hl, |s, _| m = m.max(p.height_m(s))),
+                    Geometry::Mesh(_) => unreachable!("handled above"),
                     Geometry::Surface(g) => g.s.for_each_break(s_m - hl, s_m + hl, |s, _| {
                         g.z.for_each_break(z_m - hw, z_m + hw, |z, _| m = m.max(g.height_m(s, z)))
                     }),
@@ -350,7 +389,8 @@ impl Geometry {
     }
 
     /// Heights along the centre line at the s samples (for analysis: PSD, IRI, plots).
-    /// For a surface the column nearest z = 0 is used.
+    /// For a surface the column nearest z = 0 is used; for a mesh, the heights at z = 0 at
+    /// its vertices' distinct s (exact for a mesh that is a profile extruded across).
     pub fn centre_line(&self) -> (Vec<f64>, Vec<f64>) {
         match self {
             Geometry::Profile(p) => ((0..p.s.len()).map(|i| p.s.node(i)).collect(), p.height_m.clone()),
@@ -361,6 +401,13 @@ impl Geometry {
                     .unwrap_or(0);
                 let s: Vec<f64> = (0..g.s.len()).map(|i| g.s.node(i)).collect();
                 let h = (0..g.s.len()).map(|i| g.height_m[i * nz + j]).collect();
+                (s, h)
+            }
+            Geometry::Mesh(m) => {
+                let mut s: Vec<f64> = m.vertices_m.iter().map(|v| v[0]).collect();
+                s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                s.dedup();
+                let h = s.iter().map(|&x| m.height_m(x, 0.0)).collect();
                 (s, h)
             }
         }
@@ -426,7 +473,7 @@ impl Road {
     }
 
     pub fn is_3d(&self) -> bool {
-        matches!(self.geometry, Geometry::Surface(_))
+        matches!(self.geometry, Geometry::Surface(_) | Geometry::Mesh(_))
     }
 
     pub fn describe(&self) -> String {
@@ -439,5 +486,30 @@ impl Road {
 
     pub fn centre_line(&self) -> (Vec<f64>, Vec<f64>) {
         self.geometry.centre_line()
+    }
+}
+
+/// Footprint sampling of a mesh: the point query for `Point`; for `Average` the mean and for
+/// `Envelope` the maximum over a 5 × 5 grid on the footprint rectangle (5 × 1 without width).
+/// Sampled, not exact as for grids: a mesh has no breakpoint lattice to integrate on.
+fn mesh_footprint(m: &MeshRoad, s_m: f64, z_m: f64, hl: f64, hw: f64, mode: FootprintMode) -> f64 {
+    if mode == FootprintMode::Point || (hl == 0.0 && hw == 0.0) {
+        return m.height_m(s_m, z_m);
+    }
+    const N: usize = 5;
+    let nz = if hw > 0.0 { N } else { 1 };
+    let (mut sum, mut max) = (0.0, f64::NEG_INFINITY);
+    for i in 0..N {
+        let s = s_m - hl + 2.0 * hl * i as f64 / (N - 1) as f64;
+        for j in 0..nz {
+            let z = if nz == 1 { z_m } else { z_m - hw + 2.0 * hw * j as f64 / (N - 1) as f64 };
+            let h = m.height_m(s, z);
+            sum += h;
+            max = max.max(h);
+        }
+    }
+    match mode {
+        FootprintMode::Envelope => max,
+        _ => sum / (N * nz) as f64,
     }
 }
