@@ -12,3 +12,4 @@ mod residual;
 mod fe_patch;
 mod road_formats;
 mod exchange;
+mod docs;
