@@ -234,8 +234,12 @@ fn rdf_poly_line_reads_the_documented_table_in_millimetres() {
 #[test]
 fn rdf_plank_area_is_height_times_length_less_the_chamfers() {
     let (h, l, b) = (0.020, 0.100, 0.005);
+    // Below a chamfer the vertical face is a ramp of width ε ending at the corner: it adds
+    // ε (h − b) / 2 per side (documented in road::rdf).
+    let eps = rolltyre::road::rdf::VERTICAL_EDGE_M;
+    let ramps = eps * (h - b);
     let r = load("plank.rdf");
-    close(area(&r, 0.0, 10.0), h * l - b * b, 1e-12, "chamfered plank area");
+    close(area(&r, 0.0, 10.0), h * l - b * b + ramps, 1e-12, "chamfered plank area");
     close(h_at(&r, 1.05), h, 1e-15, "top of the plank");
     close(h_at(&r, 1.0 + 0.5 * b), h - 0.5 * b, 1e-12, "half-way along the 45° chamfer");
     close(h_at(&r, 0.99), 0.0, 0.0, "before");
@@ -243,7 +247,7 @@ fn rdf_plank_area_is_height_times_length_less_the_chamfers() {
     // Quarter circles of radius b, inscribed 16-chord polygons: each corner loses
     // b²(1 − π/4) plus the chords' shortfall 8 b² (θ − sin θ), θ = π/32.
     let theta = std::f64::consts::PI / 32.0;
-    let want = h * l - 2.0 * b * b * (1.0 - std::f64::consts::FRAC_PI_4) - 2.0 * 8.0 * b * b * (theta - theta.sin());
+    let want = h * l - 2.0 * b * b * (1.0 - std::f64::consts::FRAC_PI_4) - 2.0 * 8.0 * b * b * (theta - theta.sin()) + ramps;
     close(area(&rr, 0.0, 10.0), want, 1e-12, "rounded plank area (16 chords per corner)");
 }
 
@@ -347,7 +351,7 @@ fn tyre_rolls_over_the_halfround_mesh_as_over_its_profile() {
         let sc = format!(
             "tyre = 'ring-fe-foundation'\nspeed_kmh = 30.0\nload_n = 3000.0\nduration_s = 0.08\nsample_rate_hz = 10000.0\nroad_start_m = 34.6\nroad = '{road}'\nsolver = 'modal'\n[contact]\nfootprint = 'point'\n[output]\nplots = false\n"
         );
-        std::fs::write(d.join(format!("{out}.toml")), sc).unwrap();
+        std::fs::write(d.join(&format!("{out}.toml")), sc).unwrap();
         let (code, so, se) = util::run(&["simulate", &format!("{out}.toml"), "-o", out], d.path());
         assert_eq!(code, 0, "{so}\n{se}");
         std::fs::read_to_string(d.join(out).join("hub.csv")).unwrap()
