@@ -87,7 +87,18 @@ fn calculix(data: &[u8]) -> Result<(), String> {
         0 => frd::parse_frd(text(body, "fuzz.frd")?, Path::new("fuzz.frd"), &["DISP", "FORC"]).map(drop).map_err(e),
         1 => frd::parse_dat(text(body, "fuzz.dat")?, Path::new("fuzz.dat")).map(drop).map_err(e),
         2 => matrices::parse_dof(text(body, "fuzz.dof")?, Path::new("fuzz.dof")).map(drop).map_err(e),
-        3 => matrices::parse_upper_triangle(text(body, "fuzz.mas")?, Path::new("fuzz.mas"), 64).map(drop).map_err(e),
+        3 => {
+            // The equation count comes from the job's `.dof`; here it is the largest index in the
+            // file (at most 64), so a complete triangle is accepted and a cut one is not.
+            let t = text(body, "fuzz.mas")?;
+            let n = t
+                .lines()
+                .flat_map(|l| l.split_whitespace().take(2).filter_map(|x| x.parse::<usize>().ok()).collect::<Vec<_>>())
+                .max()
+                .unwrap_or(1)
+                .clamp(1, 64);
+            matrices::parse_upper_triangle(t, Path::new("fuzz.mas"), n).map(drop).map_err(e)
+        }
         _ => {
             // `.eig`: the node and equation counts come from the job's other files; here from
             // the next two bytes.

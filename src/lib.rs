@@ -49,6 +49,7 @@ pub mod frequency;
 pub mod fsutil;
 pub mod fuzz;
 pub mod input;
+pub mod interrupt;
 pub mod linalg;
 pub mod modal_base;
 pub mod output;

@@ -13,6 +13,8 @@ pub enum LinalgError {
     MassNotPositiveDefinite,
     #[error("the eigen-solver did not converge ({what})")]
     EigenNoConvergence { what: &'static str },
+    #[error("the {what} eigen-problem has non-finite entries (the model's values overflow or underflow the range of numbers)")]
+    NonFinite { what: &'static str },
 }
 
 /// Generalised symmetric eigenproblem `K φ = λ M φ` with `M` symmetric positive definite.
@@ -79,6 +81,11 @@ pub fn generalized_symmetric_eigen(
 /// 1e-7 of ‖C‖ but wrong by 50 % on the rigid modes) on the FE ring's 600-DOF problem, whose
 /// spectrum spans eleven orders of magnitude; the test below pins that case.
 pub fn symmetric_eigen(c: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), LinalgError> {
+    // The QR iterations of an eigen-solver need finite input: a NaN never converges, and the
+    // solver may not come back (bounded work: refuse before calling it).
+    if !all_finite(c) {
+        return Err(LinalgError::NonFinite { what: "symmetric" });
+    }
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::linalg::evd::{self_adjoint_evd, self_adjoint_evd_scratch, ComputeEigenvectors, SelfAdjointEvdParams};
     let n = c.nrows();
@@ -94,6 +101,12 @@ pub fn symmetric_eigen(c: MatRef<'_, f64>) -> Result<(Vec<f64>, Mat<f64>), Linal
 }
 
 /// Frobenius norm.
+/// True when every entry of `a` is finite (checked before an eigen-solver, whose iterations
+/// would not converge on a NaN).
+pub fn all_finite(a: MatRef<'_, f64>) -> bool {
+    (0..a.ncols()).all(|j| (0..a.nrows()).all(|i| a[(i, j)].is_finite()))
+}
+
 pub fn frobenius(a: MatRef<'_, f64>) -> f64 {
     let mut s = 0.0;
     for j in 0..a.ncols() {
@@ -134,5 +147,16 @@ mod tests {
                 assert!((ptmp[(i, j)] - e).abs() < 1e-12, "ΦᵀMΦ[{i},{j}] = {}", ptmp[(i, j)]);
             }
         }
+    }
+
+    /// Issue 14, item 3: a NaN in the eigen-problem is refused before the solver (which would
+    /// iterate on it), and the generalized problem of a density of 1e-300 ends with an error.
+    #[test]
+    fn eigen_solvers_refuse_non_finite_input_instead_of_iterating() {
+        let c = Mat::from_fn(3, 3, |i, j| if i == j { f64::NAN } else { 0.0 });
+        assert_eq!(symmetric_eigen(c.as_ref()).unwrap_err(), LinalgError::NonFinite { what: "symmetric" });
+        let k = Mat::from_fn(2, 2, |i, j| [[2e9, -1e9], [-1e9, 1e9]][i][j]);
+        let m = Mat::from_fn(2, 2, |i, j| if i == j { 1e-310 } else { 0.0 });
+        assert!(generalized_symmetric_eigen(k.as_ref(), m.as_ref()).is_err());
     }
 }

@@ -99,3 +99,68 @@ pub fn interrupt_mid_run(args: &[&str], dir: &Path, started: &Path, after: std::
     assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
     child.wait_with_output().unwrap()
 }
+
+/// The outcome of a bounded run: exit code (None if killed at the bound), stdout, stderr.
+pub struct Bounded {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Run `cmd` (already given its arguments, directory and environment) and wait at most
+/// `bound`: a guard against a hang, not a timing assertion (the bound is generous). A run
+/// still going at the bound is killed and reported with `code: None`.
+pub fn run_bounded(mut cmd: Command, bound: std::time::Duration) -> Bounded {
+    use std::io::Read;
+    let mut child = cmd
+        .stdin(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn rolltyre");
+    // Drain stderr (and stdout when piped) on threads so a chatty child cannot block.
+    let mut err = child.stderr.take().unwrap();
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let out_t = child.stdout.take().map(|mut o| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = o.read_to_string(&mut s);
+            s
+        })
+    });
+    let t0 = std::time::Instant::now();
+    let code = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s.code().unwrap_or(-1));
+        }
+        if t0.elapsed() > bound {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    Bounded { code, stdout: out_t.map(|t| t.join().unwrap()).unwrap_or_default(), stderr: err_t.join().unwrap() }
+}
+
+/// Every path under `dir`, relative, sorted (to show that a refused run left nothing behind).
+pub fn listing(dir: &Path) -> Vec<PathBuf> {
+    fn walk(root: &Path, d: &Path, out: &mut Vec<PathBuf>) {
+        if let Ok(rd) = std::fs::read_dir(d) {
+            for e in rd.flatten() {
+                let p = e.path();
+                out.push(p.strip_prefix(root).unwrap().to_path_buf());
+                if e.file_type().map(|t| t.is_dir()).unwrap_or(false) {
+                    walk(root, &p, out);
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}

@@ -48,22 +48,24 @@ pub fn run(a: CampbellArgs) -> Result<(), Error> {
         return Err(Error::Usage(format!("--max-freq-hz {}: must be a finite number > 0", a.max_freq_hz)));
     }
     let plot = super::common::plot_arg(&a.plot)?;
+    super::common::check_outputs(&[Some(a.output.as_path()), plot.as_deref()].into_iter().flatten().collect::<Vec<_>>())?;
     let damping = a.damping.as_deref().map(Damping::parse_cli).transpose().map_err(Error::Usage)?;
     let base = resolve_model(&a.model)?;
     let damping = damping.unwrap_or_else(|| base.damping.clone());
     let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?;
+    super::common::check_grid("--speed-kmh speeds × eigenvalues", speeds.len(), 2 * base.n_modes())?;
     let diagram = campbell(&base, &model, &speeds)?;
     write_csv(&a.output, &table(&diagram))?;
     if let Some(p) = &plot {
         draw(&diagram, p, a.max_freq_hz)?;
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&diagram).unwrap());
+        outln!("{}", serde_json::to_string_pretty(&diagram).unwrap());
     } else {
         summary(&diagram, &speeds, a.max_freq_hz);
-        println!("wrote {}", a.output.display());
+        outln!("wrote {}", a.output.display());
         if let Some(p) = &plot {
-            println!("wrote {}", p.display());
+            outln!("wrote {}", p.display());
         }
     }
     Ok(())
@@ -147,12 +149,12 @@ fn draw(d: &CampbellDiagram, path: &std::path::Path, fmax: f64) -> Result<(), Er
 }
 
 fn summary(d: &CampbellDiagram, speeds: &[f64], fmax: f64) {
-    println!("Campbell diagram of {} ({} formulation), {} speeds", d.model, d.formulation, speeds.len());
+    outln!("Campbell diagram of {} ({} formulation), {} speeds", d.model, d.formulation, speeds.len());
     let top = speeds.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    println!("at {top} km/h, branches below {fmax} Hz:");
-    println!("{:>10} {:>4} {:>11} {:>9} {:>9}", "freq_hz", "n", "type", "direction", "zeta");
+    outln!("at {top} km/h, branches below {fmax} Hz:");
+    outln!("{:>10} {:>4} {:>11} {:>9} {:>9}", "freq_hz", "n", "type", "direction", "zeta");
     for p in d.points.iter().filter(|p| p.speed_kmh == top && p.frequency_hz <= fmax) {
-        println!(
+        outln!(
             "{:>10.3} {:>4} {:>11} {:>9} {:>9.4}",
             p.frequency_hz,
             p.n,
@@ -163,7 +165,7 @@ fn summary(d: &CampbellDiagram, speeds: &[f64], fmax: f64) {
     }
     let unstable: Vec<_> = d.points.iter().filter(|p| p.decay_rate_per_s < -1e-6 * p.frequency_hz.max(1.0)).collect();
     if let Some(p) = unstable.first() {
-        println!(
+        outln!(
             "warning: {} eigenvalues with negative damping (growing); first at {} km/h, n = {}, {} ({})",
             unstable.len(),
             p.speed_kmh,

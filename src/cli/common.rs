@@ -4,6 +4,28 @@ use crate::modal_base::{load_model, ModalBase};
 use crate::rotation::Formulation;
 use crate::Error;
 
+/// At most this many computed values in one frequency-domain grid (`frf`: frequencies ×
+/// responses; `dispersion`: frequencies × nodes of the line; `campbell`: speeds × eigenvalues):
+/// about 200 MB of CSV. The size is known from the arguments and the model, so a larger grid is
+/// refused before any work.
+pub const MAX_GRID_VALUES: usize = 2_000_000;
+
+/// Refuse a grid of `a × b` values beyond [`MAX_GRID_VALUES`]; `what` names the arguments.
+pub fn check_grid(what: &str, a: usize, b: usize) -> Result<(), Error> {
+    let n = a.saturating_mul(b);
+    if n > MAX_GRID_VALUES {
+        return Err(Error::Usage(format!("{what}: {a} × {b} = {n} values exceed the limit of {MAX_GRID_VALUES}: use fewer points")));
+    }
+    Ok(())
+}
+
+/// Check a command's outputs before any work: none may exist (without `--force`), none may
+/// be a device or pipe, no two may be the same file (exit code 2).
+pub fn check_outputs(paths: &[&std::path::Path]) -> Result<(), Error> {
+    crate::fsutil::refuse_collisions(paths).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::fsutil::refuse_existing(paths).map_err(|e| Error::Usage(e.to_string()))
+}
+
 /// `--formulation` values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum FormulationArg {

@@ -37,11 +37,15 @@ pub fn run(a: DispersionArgs) -> Result<(), Error> {
         return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be ≥ 0", a.freq_hz)));
     }
     let plot = super::common::plot_arg(&a.plot)?;
+    super::common::check_outputs(&[Some(a.output.as_path()), plot.as_deref()].into_iter().flatten().collect::<Vec<_>>())?;
     let s = a.speed.setup()?;
     if let Some(line) = s.base.lines.first() {
         if a.max_n > line.nodes.len() / 2 {
             return Err(Error::Usage(format!("--max-n {}: must be ≤ {} (half the nodes of the line)", a.max_n, line.nodes.len() / 2)));
         }
+    }
+    if let Some(line) = s.base.lines.first() {
+        super::common::check_grid("--freq-hz frequencies × nodes of the line", freqs.len(), line.nodes.len())?;
     }
     let map = dispersion_map(&s.model, &s.base, s.omega, &freqs, a.method.into(), a.max_n)?;
     let mut t = CsvTable::new(&["side", "frequency_hz", "n", "wavenumber_per_m", "level_db_re_1m_per_n"]);
@@ -64,7 +68,7 @@ pub fn run(a: DispersionArgs) -> Result<(), Error> {
         let title = format!("Dispersion: {} at {} km/h (Ω = {:.2} rad/s)", s.base.name, fmt_speed(s.speed_kmh), s.omega);
         dispersion_heatmap(p, &title, &map, a.max_n, fmax)?;
     }
-    println!(
+    outln!(
         "dispersion map of {} at {} km/h (Ω = {:.4} rad/s): {} frequencies × n = 0..{}, each half half-Hann tapered and zero-padded to the circumference",
         s.base.name,
         fmt_speed(s.speed_kmh),
@@ -72,15 +76,15 @@ pub fn run(a: DispersionArgs) -> Result<(), Error> {
         freqs.len(),
         a.max_n
     );
-    println!("Kim–Bolton ridges f_n ± n|Ω|/2π (downstream +, upstream −), first modes:");
-    println!("{:>4} {:>12} {:>16} {:>16}", "n", "f_n_hz", "downstream_hz", "upstream_hz");
+    outln!("Kim–Bolton ridges f_n ± n|Ω|/2π (downstream +, upstream −), first modes:");
+    outln!("{:>4} {:>12} {:>16} {:>16}", "n", "f_n_hz", "downstream_hz", "upstream_hz");
     let (dn, up) = (map.kim_bolton(Side::Downstream), map.kim_bolton(Side::Upstream));
     for (i, &(f, n)) in map.modes.iter().enumerate().filter(|(_, m)| m.0 <= fmax).take(12) {
-        println!("{n:>4} {f:>12.3} {:>16.3} {:>16.3}", dn[i].1, up[i].1);
+        outln!("{n:>4} {f:>12.3} {:>16.3} {:>16.3}", dn[i].1, up[i].1);
     }
-    println!("wrote {}", a.output.display());
+    outln!("wrote {}", a.output.display());
     if let Some(p) = &plot {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -189,13 +189,13 @@ fn residual(a: ResidualArgs) -> Result<(), Error> {
     };
     let r = crate::modal_base::residual::residual_flexibility(&base, &rows, solver)?;
     let (res, full) = (&r.residual, &r.full);
-    println!("node,x_m,z_m,full_compliance_m_per_n,modal_compliance_m_per_n,residual_fraction");
+    outln!("node,x_m,z_m,full_compliance_m_per_n,modal_compliance_m_per_n,residual_fraction");
     let mut worst: f64 = 0.0;
     for (i, &n) in pts.nodes.iter().enumerate() {
         let f = full[(i, i)];
         let r = res[(i, i)];
         worst = worst.max(r / f);
-        println!("{n},{:.6},{:.6},{f:.6e},{:.6e},{:.4}", base.nodes[n][0], base.nodes[n][2], f - r, r / f);
+        outln!("{n},{:.6},{:.6},{f:.6e},{:.6e},{:.4}", base.nodes[n][0], base.nodes[n][2], f - r, r / f);
     }
     eprintln!(
         "{}: {} contact points, {} modes: the kept modes miss up to {:.1} % of the static point compliance ({}: factorisation {:.2} s, columns {:.2} s)",
@@ -367,7 +367,7 @@ fn import(a: ImportArgs) -> Result<(), Error> {
     }
     crate::modal_base::format::save(&base, &a.output)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rep).expect("report serialises"));
+        outln!("{}", serde_json::to_string_pretty(&rep).expect("report serialises"));
     }
     eprintln!(
         "imported {}: {} nodes, {} DOFs, {} modes {:.1}–{:.1} Hz; |φᵀMφ − 1| ≤ {:.1e}; .eig vs .dat {:.1e}, vs .frd {:.1e}; {:.2} s → {}",

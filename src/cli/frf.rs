@@ -184,6 +184,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
         return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be ≥ 0", a.freq_hz)));
     }
     let plot = super::common::plot_arg(&a.plot)?;
+    super::common::check_outputs(&[Some(a.output.as_path()), plot.as_deref()].into_iter().flatten().collect::<Vec<_>>())?;
     let s = a.speed.setup()?;
     let contact = contact_node(&s.base);
     let (exc, dir) = match &a.excite {
@@ -204,6 +205,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
     } else {
         a.respond.split(',').map(|t| parse_probe(&s.base, "--respond", t.trim())).collect::<Result<_, _>>()?
     };
+    super::common::check_grid("frequencies × responses", freqs.len(), resp.len())?;
     let probes: Vec<Probe> = resp.iter().map(|r| r.0.clone()).collect();
     let w: Vec<f64> = freqs.iter().map(|&f| hz_to_rad_per_s(f)).collect();
     let h = sweep(&s, a.method.into(), &probes, &exc, &w)?;
@@ -253,14 +255,14 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
         if let Some(p) = &plot {
             frequency_plots::receptance_vs_angle(p, &title, &curves)?;
         }
-        println!("receptance vs position of {} at {} km/h (Ω = {:.4} rad/s), force at node {} {}", s.base.name, fmt_speed(s.speed_kmh), s.omega, exc.node, dir.as_str());
-        println!("{:>10} {:>18} {:>18}", "freq_hz", "mean_dB_upstream", "mean_dB_downstream");
+        outln!("receptance vs position of {} at {} km/h (Ω = {:.4} rad/s), force at node {} {}", s.base.name, fmt_speed(s.speed_kmh), s.omega, exc.node, dir.as_str());
+        outln!("{:>10} {:>18} {:>18}", "freq_hz", "mean_dB_upstream", "mean_dB_downstream");
         for (f, (_, pts)) in freqs.iter().zip(&curves) {
             let mean = |sgn: f64| {
                 let v: Vec<f64> = pts.iter().filter(|p| p.0 * sgn > 1e-9 && p.0.abs() < 180.0 - 1e-9).map(|p| p.1).collect();
                 v.iter().sum::<f64>() / v.len().max(1) as f64
             };
-            println!("{f:>10} {:>18.3} {:>18.3}", mean(-1.0), mean(1.0));
+            outln!("{f:>10} {:>18.3} {:>18.3}", mean(-1.0), mean(1.0));
         }
     } else {
         let mut t = CsvTable::new(&["frequency_hz", "node", "dir", "re_m_per_n", "im_m_per_n", "mag_m_per_n", "phase_deg"]);
@@ -299,7 +301,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
                 .collect();
             frequency_plots::frf_levels(p, &title, &curves)?;
         }
-        println!(
+        outln!(
             "receptance of {} at {} km/h (Ω = {:.4} rad/s): {} responses × {} frequencies, force at node {} {}",
             s.base.name,
             fmt_speed(s.speed_kmh),
@@ -310,9 +312,9 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
             dir.as_str()
         );
     }
-    println!("wrote {}", a.output.display());
+    outln!("wrote {}", a.output.display());
     if let Some(p) = &plot {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

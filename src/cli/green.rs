@@ -48,6 +48,7 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
     if a.output.extension().and_then(|e| e.to_str()) != Some("npz") {
         return Err(Error::Usage(format!("-o {}: the output must end in .npz", a.output.display())));
     }
+    super::common::check_outputs(&[a.output.as_path()])?;
     let s = a.speed.setup()?;
     let dt = 1.0 / a.sample_rate_hz;
     let patch = Patch::angular_window(&s.base, -std::f64::consts::FRAC_PI_2, 0.5 * a.patch_deg.to_radians())
@@ -57,6 +58,9 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
     let ex = GreenFunctions::exact(&s.model, &s.base, &patch, s.omega, dt, g.len)?;
     let nc = g.n_points;
     let err = g.data.iter().zip(&ex.data).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / ex.info.peak.max(f64::MIN_POSITIVE);
+    if !(err <= crate::frequency::GREEN_CHECK_TOL) {
+        return Err(crate::frequency::FrequencyError::Inaccurate { error_rel: err, tol: crate::frequency::GREEN_CHECK_TOL, dt_s: dt }.into());
+    }
     let h0_err = (0..nc).map(|a| ((g.h(0, a, a) - ex.h(0, a, a)) / ex.h(0, a, a)).abs()).fold(0.0, f64::max);
     let members = vec![
         ("h".to_string(), Member::Array(NpyArray::f64(vec![g.len, nc, nc], g.data.clone()))),
@@ -72,7 +76,7 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
     crate::fsutil::atomic_write(&a.output, &to_npz_bytes(&members))
         .map_err(|source| crate::output::OutputError::Io { path: a.output.clone(), source })?;
     let i = &g.info;
-    println!(
+    outln!(
         "Green's functions of {} at {} km/h (Ω = {:.4} rad/s): {} patch points (nodes {}..{}), Δt = {:e} s",
         s.base.name,
         fmt_speed(s.speed_kmh),
@@ -82,7 +86,7 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
         patch.nodes.last().unwrap(),
         dt
     );
-    println!(
+    outln!(
         "length L = {} samples ({:.4} s); slowest decay {:.3} 1/s; FFT length {} (oversampling {}, alias correction {})",
         g.len,
         g.len as f64 * dt,
@@ -91,10 +95,10 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
         i.oversample,
         if i.asymptotic_correction { "on" } else { "off" }
     );
-    println!("peak |h| = {:.6e} m/N; tail beyond L (incl. wrap-around) = {:.2e} of peak; wrap-around bound e^(-σNΔt) = {:.2e}", i.peak, i.tail_rel, i.wrap_bound_rel);
+    outln!("peak |h| = {:.6e} m/N; tail beyond L (incl. wrap-around) = {:.2e} of peak; wrap-around bound e^(-σNΔt) = {:.2e}", i.peak, i.tail_rel, i.wrap_bound_rel);
     let diag: Vec<String> = (0..nc).map(|a| format!("{:.6e}", g.h(0, a, a))).collect();
-    println!("h_0 diagonal (m/N): {}", diag.join(" "));
-    println!("IFFT vs exact pole–residue: max |Δh| = {err:.2e} of peak; h_0 diagonal worst relative error {h0_err:.2e}");
-    println!("wrote {}", a.output.display());
+    outln!("h_0 diagonal (m/N): {}", diag.join(" "));
+    outln!("IFFT vs exact pole–residue: max |Δh| = {err:.2e} of peak; h_0 diagonal worst relative error {h0_err:.2e}");
+    outln!("wrote {}", a.output.display());
     Ok(())
 }

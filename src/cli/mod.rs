@@ -2,6 +2,21 @@
 //!
 //! Raw arguments are validated into typed values before any work; the error chain is printed
 //! once, on one line, and mapped to the documented exit codes (see [`crate::Error::exit_code`]).
+//!
+//! Command output goes through [`outln!`] / [`out!`]: a write to standard output that fails (a
+//! full disk behind `> file`, `/dev/full`) is kept and reported once at the end, exit code 1,
+//! instead of the panic of `println!`. A closed pipe still ends the process quietly (SIGPIPE).
+
+/// `println!` for command output (see the module docs).
+macro_rules! outln {
+    () => { $crate::cli::stdout_write(format_args!("\n")) };
+    ($($arg:tt)*) => { $crate::cli::stdout_write(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
+/// `print!` for command output (see the module docs).
+macro_rules! out {
+    ($($arg:tt)*) => { $crate::cli::stdout_write(format_args!($($arg)*)) };
+}
 
 mod campbell;
 mod common;
@@ -17,6 +32,31 @@ mod sweep;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+use std::sync::Mutex;
+
+/// The first failed write to standard output, if any.
+static STDOUT_ERROR: Mutex<Option<std::io::Error>> = Mutex::new(None);
+
+/// Write command output; a failure is remembered (the first one) instead of panicking.
+#[doc(hidden)]
+pub fn stdout_write(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    if let Err(e) = std::io::stdout().lock().write_fmt(args) {
+        let mut slot = STDOUT_ERROR.lock().unwrap_or_else(|p| p.into_inner());
+        slot.get_or_insert(e);
+    }
+}
+
+/// Flush standard output; the first write error of the run, if any.
+fn stdout_result() -> Result<(), std::io::Error> {
+    use std::io::Write;
+    let flushed = std::io::stdout().lock().flush();
+    let mut slot = STDOUT_ERROR.lock().unwrap_or_else(|p| p.into_inner());
+    match slot.take() {
+        Some(e) => Err(e),
+        None => flushed,
+    }
+}
 
 pub use common::{parse_range, resolve_model};
 
@@ -86,9 +126,12 @@ pub fn main() -> ExitCode {
         }
     };
     crate::fsutil::set_no_clobber(!cli.force);
-    match run(cli) {
+    crate::interrupt::install();
+    let result = run(cli).and_then(|()| stdout_result().map_err(crate::Error::Stdout));
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            let _ = stdout_result();
             eprintln!("rolltyre: error: {e}");
             ExitCode::from(e.exit_code())
         }

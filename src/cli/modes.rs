@@ -59,14 +59,14 @@ pub fn run(a: ModesArgs) -> Result<(), crate::Error> {
             "formulation": ops.formulation.as_str(),
             "diagnostics": d,
         });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap());
+        outln!("{}", serde_json::to_string_pretty(&out).unwrap());
         return Ok(());
     }
-    println!("{}: {}", base.name, base.description);
-    println!("{} DOFs, {} modes, translational mass {:.4} kg", base.n_dofs(), base.n_modes(), mass_x);
-    println!("{:>5} {:>12} {:>4} {:>11} {:>8} {:>8}", "mode", "freq_hz", "n", "type", "radial", "tangent");
+    outln!("{}: {}", base.name, base.description);
+    outln!("{} DOFs, {} modes, translational mass {:.4} kg", base.n_dofs(), base.n_modes(), mass_x);
+    outln!("{:>5} {:>12} {:>4} {:>11} {:>8} {:>8}", "mode", "freq_hz", "n", "type", "radial", "tangent");
     for (k, c) in classes.iter().enumerate() {
-        println!(
+        outln!(
             "{:>5} {:>12.4} {:>4} {:>11} {:>7.1}% {:>7.1}%",
             k,
             rad_per_s_to_hz(base.omega_rad_per_s[k]),
@@ -76,13 +76,13 @@ pub fn run(a: ModesArgs) -> Result<(), crate::Error> {
             100.0 * c.tangential_fraction
         );
     }
-    println!("diagnostics ({} formulation):", ops.formulation.as_str());
-    println!("  worst |phi_i^T M phi_j| (i != j): {ortho:.3e}");
-    println!("  P1 = Phi^T M G Phi, relative symmetric part before skew-symmetrising: {:.3e}", d.p1_skew_defect);
-    println!("  S2: Phi^T M G^2 Phi vs -(G Phi)^T M (G Phi), relative gap: {:.3e}", d.s2_forms_gap);
-    println!("  S2 largest eigenvalue / spectral scale (must be <= 0): {:.3e}", d.s2_max_eigenvalue_rel);
+    outln!("diagnostics ({} formulation):", ops.formulation.as_str());
+    outln!("  worst |phi_i^T M phi_j| (i != j): {ortho:.3e}");
+    outln!("  P1 = Phi^T M G Phi, relative symmetric part before skew-symmetrising: {:.3e}", d.p1_skew_defect);
+    outln!("  S2: Phi^T M G^2 Phi vs -(G Phi)^T M (G Phi), relative gap: {:.3e}", d.s2_forms_gap);
+    outln!("  S2 largest eigenvalue / spectral scale (must be <= 0): {:.3e}", d.s2_max_eigenvalue_rel);
     if let Some(p) = &a.save {
-        println!("saved modal base to {}", p.display());
+        outln!("saved modal base to {}", p.display());
     }
     Ok(())
 }

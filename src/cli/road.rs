@@ -80,6 +80,7 @@ pub fn run(c: RoadCommand) -> Result<(), Error> {
     match c {
         RoadCommand::Generate(a) => generate(a),
         RoadCommand::Convert(a) => {
+            super::common::check_outputs(&[a.output.as_path()])?;
             let r = load_road(&a.file)?;
             write_road(&r, &a.output)
         }
@@ -109,11 +110,11 @@ fn write_road(r: &Road, out: &std::path::Path) -> Result<(), Error> {
             crate::fsutil::atomic_write_with(out, |w| {
                 use std::io::Write;
                 for (a, b) in s.iter().zip(&h) {
-                    writeln!(w, "{a:.6} {b:.9}")?;
+                    writeln!(w, "{} {}", road::round_trip(*a, 6), road::round_trip(*b, 9))?;
                 }
                 Ok(())
             })
-            .map_err(|source| road::RoadError::Io { path: out.to_path_buf(), source }.into())
+            .map_err(|source| road::RoadError::Write { path: out.to_path_buf(), source }.into())
         }
         _ => Err(Error::Usage(format!("output '{}': expected a .csv file (or .txt for a 2D profile)", out.display()))),
     }
@@ -132,6 +133,7 @@ fn generate(a: GenerateArgs) -> Result<(), Error> {
             _ => return Err(Error::Usage(format!("--band-cycles-per-m '{b}': expected LO:HI"))),
         },
     };
+    super::common::check_outputs(&[a.output.as_path()])?;
     let spec = Iso8608Spec { class, length_m: a.length_m, spacing_m: a.spacing_m, seed: a.seed, band_cycles_per_m: band, gd_n0_m3: None };
     let r = iso8608::generate(&spec).map_err(|e| Error::Usage(e.to_string()))?;
     write_road(&r, &a.output)
@@ -178,7 +180,7 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
     if a.json {
         out = serde_json::to_string_pretty(&rows).expect("json") + "\n";
     }
-    print!("{out}");
+    out!("{out}");
     Ok(())
 }
 
@@ -201,7 +203,8 @@ fn uniform_centre_line(r: &Road) -> (Vec<f64>, Vec<f64>, f64) {
         return (s, h, dx);
     }
     let (s0, s1) = r.s_range_m();
-    let n = ((s1 - s0) / dx).round() as usize + 1;
+    // The mean spacing of a non-uniform axis cannot ask for more samples than a road may hold.
+    let n = (((s1 - s0) / dx).round().min(crate::road::MAX_VALUES as f64) as usize).saturating_add(1);
     let s: Vec<f64> = (0..n).map(|i| s0 + i as f64 * dx).collect();
     let h = s.iter().map(|&x| r.height_m(x, 0.0)).collect();
     (s, h, dx)
@@ -215,7 +218,9 @@ pub fn analyse(r: &Road) -> Analysis {
     // detrend (least-squares line) for the measured-elevation case
     let sm = s.iter().sum::<f64>() / n;
     let sxx: f64 = s.iter().map(|x| (x - sm).powi(2)).sum();
-    let b = s.iter().zip(&h).map(|(x, y)| (x - sm) * (y - mean)).sum::<f64>() / sxx;
+    // (a spacing so small that the spread of s underflows has no trend to remove)
+    let b = if sxx > 0.0 { s.iter().zip(&h).map(|(x, y)| (x - sm) * (y - mean)).sum::<f64>() / sxx } else { 0.0 };
+    let b = if b.is_finite() { b } else { 0.0 };
     let rms_d = (s.iter().zip(&h).map(|(x, y)| (y - mean - b * (x - sm)).powi(2)).sum::<f64>() / n).sqrt();
     let seg = iso8608::default_segment(h.len());
     let psd = if h.len() >= 16 { iso8608::welch_psd(&h, dx, seg) } else { (vec![], vec![]) };
@@ -226,6 +231,9 @@ pub fn analyse(r: &Road) -> Analysis {
 }
 
 fn info(a: InfoArgs) -> Result<(), Error> {
+    if let Some(p) = &a.plot {
+        super::common::check_outputs(&[p.as_path()])?;
+    }
     let r = load_road(&a.file)?;
     let an = analyse(&r);
     if let Some(p) = &a.plot {
@@ -249,33 +257,33 @@ fn info(a: InfoArgs) -> Result<(), Error> {
             "iri_m_per_km": an.iri_m_per_km,
             "notes": r.notes,
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("json"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("json"));
         return Ok(());
     }
-    println!("file: {}", a.file.display());
-    println!("road: {}", r.describe());
-    println!("length: {:.4} m", an.length_m);
-    println!("spacing: {:.6} m", an.spacing_m);
-    println!("rms: {:.6} mm (about the mean; {:.6} mm about the best-fit line)", an.rms_m * 1e3, an.rms_detrended_m * 1e3);
+    outln!("file: {}", a.file.display());
+    outln!("road: {}", r.describe());
+    outln!("length: {:.4} m", an.length_m);
+    outln!("spacing: {:.6} m", an.spacing_m);
+    outln!("rms: {:.6} mm (about the mean; {:.6} mm about the best-fit line)", an.rms_m * 1e3, an.rms_detrended_m * 1e3);
     match &an.fit {
-        Some(f) => println!(
+        Some(f) => outln!(
             "iso8608: class {} (Gd(n0) = {:.1} x 1e-6 m^3, fitted over {:.3}..{:.3} cycles/m)",
             f.class,
             f.gd_n0_m3 * 1e6,
             f.band_cycles_per_m.0,
             f.band_cycles_per_m.1
         ),
-        None => println!("iso8608: not fitted (profile too short for the 0.011..2.83 cycles/m band)"),
+        None => outln!("iso8608: not fitted (profile too short for the 0.011..2.83 cycles/m band)"),
     }
     match an.iri_m_per_km {
-        Some(v) => println!("iri: {v:.3} m/km (Golden Car, 80 km/h, 250 mm moving average, 11 m initialisation)"),
-        None => println!("iri: not computed (profile shorter than the 11 m initialisation)"),
+        Some(v) => outln!("iri: {v:.3} m/km (Golden Car, 80 km/h, 250 mm moving average, 11 m initialisation)"),
+        None => outln!("iri: not computed (profile shorter than the 11 m initialisation)"),
     }
     if r.is_3d() {
-        println!("note: PSD, class and IRI are of the long section nearest z = 0");
+        outln!("note: PSD, class and IRI are of the long section nearest z = 0");
     }
     for n in &r.notes {
-        println!("note: {n}");
+        outln!("note: {n}");
     }
     Ok(())
 }

@@ -9,22 +9,14 @@ use crate::Error;
 use clap::Args;
 use super::progress::SimProgress;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set by SIGINT; the time loop polls it and stops cleanly.
-pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+pub use crate::interrupt::INTERRUPTED;
 
-#[cfg(unix)]
-extern "C" fn on_sigint(_: libc::c_int) {
-    INTERRUPTED.store(true, Ordering::SeqCst);
-}
-
+/// From here on a SIGINT is polled (the time loop keeps the finished steps) instead of ending
+/// the process at once ([`crate::interrupt`]; the handler itself is installed in `main`).
 pub(super) fn install_sigint() {
-    #[cfg(unix)]
-    // SAFETY: the handler only stores to an atomic, which is async-signal-safe.
-    unsafe {
-        libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
-    }
+    crate::interrupt::set_mode(crate::interrupt::Mode::Poll);
 }
 
 #[derive(Debug, Args)]
@@ -65,7 +57,7 @@ pub fn run_scenario(a: ScenarioArgs) -> Result<(), Error> {
     if !a.print_default {
         return Err(Error::Usage("scenario: nothing to do (try --print-default)".into()));
     }
-    print!("{DEFAULT_SCENARIO}");
+    out!("{DEFAULT_SCENARIO}");
     Ok(())
 }
 
@@ -92,7 +84,15 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     if mcap_path.is_some() && !npz {
         scenario.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(scenario.sample_rate_hz);
     }
+    // Every file this run writes, checked before any work: none may exist (without --force),
+    // none may be a device or pipe, no two may be the same file.
+    let mut planned = planned_outputs(&scenario, &a.output, npz);
+    planned.extend(mcap_path.clone());
+    crate::fsutil::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     let sim = Simulation::prepare(scenario)?;
+    crate::contact::patch_edge::check_static(&sim)?;
+    crate::contact::budget::check(&sim, npz || mcap_path.is_some())?;
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
     }
@@ -105,14 +105,18 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
             r.columns_s
         );
     }
-    let mut planned = planned_outputs(&sim, &a.output, npz);
-    planned.extend(mcap_path.clone());
     crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
     let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| bar.set(t));
     bar.finish();
+    if let Some((step, c, t)) = crate::contact::patch_edge::first_step_at_edge(&sim.points, &out.forces) {
+        eprintln!(
+            "rolltyre: warning: at t = {:.6} s (step {step}) the contact patch reached the edge of the contact points ({c} of {t} in contact): from there the points cut the patch; widen contact.window_deg (or contact.patch)",
+            step as f64 * sim.dt_s
+        );
+    }
     let summary = summarise(&sim, &out);
     write_outputs(&sim, &out, &summary, &a.output, npz)?;
     if let Some(path) = &mcap_path {
@@ -126,11 +130,11 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file };
         let st = write_mcap(path, &sim, &out, &opts)?;
         if !a.json {
-            println!("MCAP log {} ({} messages, {:.2} MB)", path.display(), st.messages, st.bytes as f64 / 1e6);
+            outln!("MCAP log {} ({} messages, {:.2} MB)", path.display(), st.messages, st.bytes as f64 / 1e6);
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary).unwrap());
+        outln!("{}", serde_json::to_string_pretty(&summary).unwrap());
     } else {
         print_summary(&summary, &a.output);
     }
@@ -139,21 +143,19 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
         eprintln!("rolltyre: the run stopped early; outputs in {} hold the steps up to t = {:.6} s", a.output.display(), out.cut_short_at_s.unwrap_or(0.0));
         return Err(e);
     }
-    if out.cut_short_at_s.is_some() {
-        eprintln!("rolltyre: interrupted at t = {:.6} s; outputs hold what was finished", out.cut_short_at_s.unwrap());
-        std::process::exit(130);
+    if let Some(t) = out.cut_short_at_s {
+        return Err(crate::interrupt::Interrupted(format!("interrupted at t = {t:.6} s (Ctrl-C); outputs hold what was finished")).into());
     }
     Ok(())
 }
 
 /// Every file [`write_outputs`] writes into `dir` for this run.
-pub(super) fn planned_outputs(sim: &Simulation, dir: &Path, npz: bool) -> Vec<PathBuf> {
-    let sc = &sim.scenario;
+pub(super) fn planned_outputs(sc: &Scenario, dir: &Path, npz: bool) -> Vec<PathBuf> {
     let mut names = vec!["scenario.toml", "summary.json"];
     if sc.output.csv {
         names.push("hub.csv");
     }
-    if !sim.probe_labels.is_empty() {
+    if !sc.output.probes.is_empty() {
         names.push("probes.csv");
     }
     if npz {
@@ -216,28 +218,28 @@ pub(super) fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::Ru
 }
 
 fn print_summary(s: &Summary, dir: &Path) {
-    println!("{} at {} km/h (Ω = {:.3} rad/s), {} solver, {} formulation", s.tyre, s.speed_kmh, s.spin_rad_per_s, s.solver, s.formulation);
-    println!(
+    outln!("{} at {} km/h (Ω = {:.3} rad/s), {} solver, {} formulation", s.tyre, s.speed_kmh, s.spin_rad_per_s, s.solver, s.formulation);
+    outln!(
         "static: load {:.2} N, hub height {:.6} m, {} of {} points in contact",
         s.static_load_n, s.static_hub_height_m, s.static_points_in_contact, s.contact_points
     );
-    println!("{} steps of {:.3e} s ({} s simulated)", s.steps, 1.0 / s.sample_rate_hz, s.duration_s);
-    println!("hub wrench (ISO 8855, tyre on hub):        mean       RMS fluct.");
+    outln!("{} steps of {:.3e} s ({} s simulated)", s.steps, 1.0 / s.sample_rate_hz, s.duration_s);
+    outln!("hub wrench (ISO 8855, tyre on hub):        mean       RMS fluct.");
     for (name, st) in [("Fx N", s.fx_n), ("Fy N", s.fy_n), ("Fz N", s.fz_n), ("Mx N·m", s.mx_nm), ("My N·m", s.my_nm), ("Mz N·m", s.mz_nm)] {
-        println!("  {name:<8} {:>16.6} {:>16.6}", st.mean, st.rms_fluctuation);
+        outln!("  {name:<8} {:>16.6} {:>16.6}", st.mean, st.rms_fluctuation);
     }
-    println!("peak contact force {:.2} N, mean contact length {:.4} m", s.peak_contact_force_n, s.mean_contact_length_m);
-    println!(
+    outln!("peak contact force {:.2} N, mean contact length {:.4} m", s.peak_contact_force_n, s.mean_contact_length_m);
+    outln!(
         "rolling resistance: moment {:.4} N·m, force {:.4} N, coefficient {:.5}",
         s.rolling_resistance_moment_nm, s.rolling_resistance_force_n, s.rolling_resistance_coefficient
     );
-    println!(
+    outln!(
         "Newton: {:.2} iterations per step (max {}), worst residual {:.2e} N; momentum check {:.2e}",
         s.newton_iterations_mean, s.newton_iterations_max, s.newton_worst_residual_n, s.momentum_check_rel
     );
     if let Some(v) = s.critical_speed_kmh {
-        println!("first critical speed {v:.1} km/h");
+        outln!("first critical speed {v:.1} km/h");
     }
-    println!("wall time {:.2} s, real-time factor {:.2}", s.wall_time_s, s.real_time_factor);
-    println!("outputs in {}", dir.display());
+    outln!("wall time {:.2} s, real-time factor {:.2}", s.wall_time_s, s.real_time_factor);
+    outln!("outputs in {}", dir.display());
 }

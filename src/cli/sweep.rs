@@ -63,8 +63,26 @@ fn road_label(p: &Path) -> String {
     name.trim_end_matches(".toml").trim_end_matches(".road").trim_end_matches(".csv").trim_end_matches(".crg").to_string()
 }
 
+/// At most this many runs in one sweep (each is prepared, and held, before any starts).
+pub const MAX_RUNS: usize = 1000;
+/// At most this many runs at once (`--jobs`).
+pub const MAX_JOBS: usize = 256;
+
 pub fn run(a: SweepArgs) -> Result<(), Error> {
     let speeds = parse_range("--speed-kmh", &a.speed_kmh)?;
+    let n_roads = a.road.len().max(1);
+    if speeds.len().saturating_mul(n_roads) > MAX_RUNS {
+        return Err(Error::Usage(format!(
+            "--speed-kmh '{}' × {n_roads} road(s) = {} runs: a sweep holds at most {MAX_RUNS}",
+            a.speed_kmh,
+            speeds.len() * n_roads
+        )));
+    }
+    if let Some(j) = a.jobs {
+        if !(1..=MAX_JOBS).contains(&j) {
+            return Err(Error::Usage(format!("--jobs {j}: must lie in 1..={MAX_JOBS}")));
+        }
+    }
     let cwd = std::env::current_dir().map_err(|e| Error::Usage(format!("cannot read the working directory: {e}")))?;
     // Roads given on the command line are relative to where the user stands.
     let roads: Vec<Option<PathBuf>> =
@@ -98,13 +116,34 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             cases.push(Case { name, speed_kmh: v, road: road_name, scenario });
         }
     }
+    // Each run writes into its own folder, named after its speed and road: two runs with one
+    // name (a repeated speed, a road given twice, two roads with the same file stem) would
+    // write over each other.
+    for (i, c) in cases.iter().enumerate() {
+        if let Some(j) = cases[..i].iter().position(|d| d.name == c.name) {
+            return Err(Error::Usage(format!(
+                "sweep runs {} and {} would share the folder '{}' (a repeated speed, or roads with the same name): give distinct speeds and roads",
+                j + 1,
+                i + 1,
+                c.name
+            )));
+        }
+    }
+    // Nothing is overwritten without --force: the tables and every run's files, checked
+    // before any work.
+    let mut planned: Vec<PathBuf> = ["sweep.csv", "sweep.json", "sweep.png"].iter().map(|n| a.output.join(n)).collect();
+    for c in &cases {
+        let dir = a.output.join(&c.name);
+        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+        planned.extend(super::simulate::planned_outputs(&c.scenario, &dir, npz));
+        planned.extend(c.scenario.output.mcap.path_in(&dir));
+    }
+    crate::fsutil::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     // Prepare (validate against model and road) before any run starts.
     let pool = {
         let mut b = rayon::ThreadPoolBuilder::new();
         if let Some(j) = a.jobs {
-            if j == 0 {
-                return Err(Error::Usage("--jobs must be ≥ 1".into()));
-            }
             b = b.num_threads(j);
         }
         b.build().map_err(|e| Error::Usage(format!("--jobs: {e}")))?
@@ -112,7 +151,12 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     let prepared: Vec<Result<Simulation, (String, Error)>> =
         pool.install(|| cases.par_iter().map(|c| Simulation::prepare(c.scenario.clone()).map_err(|e| (c.name.clone(), e))).collect());
     let mut sims = Vec::with_capacity(prepared.len());
-    for p in prepared {
+    for (c, p) in cases.iter().zip(prepared) {
+        let npz = c.scenario.output.frame_rate_hz > 0.0;
+        let p = p.and_then(|s| {
+            crate::contact::patch_edge::check_static(&s).and_then(|_| crate::contact::budget::check(&s, npz)).map_err(|e| (c.name.clone(), Error::Contact(e)))?;
+            Ok(s)
+        });
         match p {
             Ok(s) => sims.push(s),
             Err((name, e)) if e.exit_code() == 2 => return Err(Error::Usage(format!("sweep run {name}: {e}"))),
@@ -123,14 +167,6 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
         for w in &s.warnings {
             eprintln!("rolltyre: warning: {}: {w}", c.name);
         }
-    }
-    // Nothing is overwritten without --force: the tables and every run's files.
-    let mut planned: Vec<PathBuf> = ["sweep.csv", "sweep.json", "sweep.png"].iter().map(|n| a.output.join(n)).collect();
-    for (c, sim) in cases.iter().zip(&sims) {
-        let dir = a.output.join(&c.name);
-        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
-        planned.extend(super::simulate::planned_outputs(sim, &dir, npz));
-        planned.extend(c.scenario.output.mcap.path_in(&dir));
     }
     crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
@@ -180,8 +216,7 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     plot_sweep(&a.output, &cases, &outcomes)?;
     print_table(&cases, &outcomes, &a.output);
     if INTERRUPTED.load(Ordering::SeqCst) {
-        eprintln!("rolltyre: sweep interrupted; finished runs are complete, cut ones are marked in sweep.csv");
-        std::process::exit(130);
+        return Err(crate::interrupt::Interrupted("sweep interrupted (Ctrl-C); finished runs are complete, cut ones are marked in sweep.csv".into()).into());
     }
     let failed: Vec<&str> = cases.iter().zip(&outcomes).filter(|(_, o)| matches!(o, Outcome::Failed(_))).map(|(c, _)| c.name.as_str()).collect();
     if !failed.is_empty() {
@@ -312,10 +347,10 @@ fn plot_sweep(dir: &Path, cases: &[Case], outcomes: &[Outcome]) -> Result<(), Er
 }
 
 fn print_table(cases: &[Case], outcomes: &[Outcome], dir: &Path) {
-    println!("{:<28} {:>9} {:>12} {:>12} {:>12} {:>9} {:>8}", "run", "km/h", "Fz mean N", "Fz RMS N", "peak F N", "RR coeff", "RTF");
+    outln!("{:<28} {:>9} {:>12} {:>12} {:>12} {:>9} {:>8}", "run", "km/h", "Fz mean N", "Fz RMS N", "peak F N", "RR coeff", "RTF");
     for (c, o) in cases.iter().zip(outcomes) {
         match o {
-            Outcome::Done(s) => println!(
+            Outcome::Done(s) => outln!(
                 "{:<28} {:>9.2} {:>12.2} {:>12.3} {:>12.2} {:>9.5} {:>8.2}{}",
                 c.name,
                 c.speed_kmh,
@@ -326,8 +361,8 @@ fn print_table(cases: &[Case], outcomes: &[Outcome], dir: &Path) {
                 s.real_time_factor,
                 if s.cut_short_at_s.is_some() { "  (interrupted)" } else { "" }
             ),
-            Outcome::Failed(m) => println!("{:<28} {:>9.2}  failed: {m}", c.name, c.speed_kmh),
+            Outcome::Failed(m) => outln!("{:<28} {:>9.2}  failed: {m}", c.name, c.speed_kmh),
         }
     }
-    println!("table in {}, runs in its subfolders", dir.join("sweep.csv").display());
+    outln!("table in {}, runs in its subfolders", dir.join("sweep.csv").display());
 }

@@ -23,10 +23,12 @@
 //! 5. **Hub wrench**: the rim (foundation) reactions `R η` (+ `β_R R η̇`), and as a check the
 //!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
 
+pub mod budget;
 pub mod foh;
 pub mod history;
 pub mod law;
 pub mod newton;
+pub mod patch_edge;
 mod points;
 pub mod preload;
 pub mod scenario;

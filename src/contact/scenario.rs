@@ -228,30 +228,82 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
-/// Apply `key=value` overrides (dotted keys into tables; values parsed as TOML, else strings).
-pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
-    for s in sets {
-        let (key, value) = s
-            .split_once('=')
-            .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': expected key=value (dotted keys for tables)")))?;
-        let key = key.trim();
+/// One `--set KEY=VALUE` as given, quoted for a one-line message (control characters such as
+/// a newline are shown escaped).
+fn quote_set(s: &str) -> String {
+    if s.chars().any(char::is_control) {
+        format!("{s:?}")
+    } else {
+        format!("'{s}'")
+    }
+}
+
+/// A parsed `--set`: the dotted key and one TOML value.
+#[derive(Debug, Clone)]
+pub struct Override {
+    /// The argument as given (for messages).
+    pub given: String,
+    pub key: Vec<String>,
+    pub value: toml::Value,
+}
+
+impl Override {
+    /// Parse `key=value`: the key dotted bare keys (`contact.window_deg`), the value exactly one
+    /// TOML value (a number, a string, an inline table, …; text that is none of these is taken
+    /// as a string). A value that is not one value — say a line break followed by more
+    /// `key = value` text — is refused, so nothing but KEY can be set.
+    pub fn parse(s: &str) -> Result<Override, ContactError> {
+        let bad = |why: String| ContactError::Invalid(format!("--set {}: {why}", quote_set(s)));
+        let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value (dotted keys for tables)".into()))?;
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(bad("empty key component".into()));
+        }
+        if let Some(p) = parts.iter().find(|p| !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')) {
+            return Err(bad(format!("key component '{}' is not a bare key (letters, digits, '_', '-')", p.escape_debug())));
+        }
         let value = value.trim();
-        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
-            Ok(mut t) => t.remove("v").unwrap(),
+        let parsed = toml::de::ValueDeserializer::parse(value).and_then(|d| <toml::Value as Deserialize>::deserialize(d));
+        let value = match parsed {
+            Ok(v) => v,
+            Err(_) if value.chars().any(char::is_control) => {
+                return Err(bad("the value is not one TOML value (it holds a line break or another control character)".into()))
+            }
             Err(_) => toml::Value::String(value.to_string()),
         };
-        let parts: Vec<&str> = key.split('.').collect();
-        if parts.iter().any(|p| p.is_empty()) {
-            return Err(ContactError::Invalid(format!("--set '{s}': empty key component")));
-        }
+        Ok(Override { given: s.to_string(), key: parts.iter().map(|p| p.to_string()).collect(), value })
+    }
+
+    /// The dotted key.
+    pub fn dotted(&self) -> String {
+        self.key.join(".")
+    }
+
+    /// Set the key in `table` (creating tables on the way).
+    pub fn apply(&self, table: &mut toml::Table) -> Result<(), ContactError> {
         let mut t = &mut *table;
-        for p in &parts[..parts.len() - 1] {
-            let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        for p in &self.key[..self.key.len() - 1] {
+            let entry = t.entry(p.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
             t = entry
                 .as_table_mut()
-                .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': '{p}' is not a table")))?;
+                .ok_or_else(|| ContactError::Invalid(format!("--set {}: '{p}' is not a table", quote_set(&self.given))))?;
         }
-        t.insert(parts[parts.len() - 1].to_string(), parsed);
+        t.insert(self.key[self.key.len() - 1].clone(), self.value.clone());
+        Ok(())
+    }
+
+    /// Does a message about `field` (dotted) concern this override?
+    fn concerns(&self, field: &str) -> bool {
+        let k = self.dotted();
+        field == k || field.starts_with(&format!("{k}.")) || k.starts_with(&format!("{field}."))
+    }
+}
+
+/// Apply `key=value` overrides (dotted keys into tables; each value one TOML value, else a
+/// string; see [`Override::parse`]).
+pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
+    for s in sets {
+        Override::parse(s)?.apply(table)?;
     }
     Ok(())
 }
@@ -283,13 +335,34 @@ impl Scenario {
                 table.insert(key.to_string(), defaults[key].clone());
             }
         }
-        apply_overrides(&mut table, sets)?;
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s)).collect::<Result<_, _>>()?;
+        let base_table = table.clone();
+        for o in &overrides {
+            o.apply(&mut table)?;
+        }
         let final_text = toml::to_string(&table).unwrap_or_default();
-        let mut sc: Scenario = match toml::Value::Table(table).try_into() {
+        let deserialize = |t: toml::Table| -> Result<Scenario, String> {
+            toml::Value::Table(t).try_into().map_err(|e: toml::de::Error| e.message().trim().to_string())
+        };
+        let mut sc: Scenario = match deserialize(table) {
             Ok(sc) => sc,
-            Err(e) => {
-                let e: toml::de::Error = e;
-                let msg = e.message().trim().to_string();
+            Err(msg) => {
+                // Which input raised it? The first override after which the merged table gives
+                // this complaint (unless the file alone already does).
+                let mut t = base_table.clone();
+                let mut culprit = None;
+                if deserialize(base_table).err().as_deref() != Some(msg.as_str()) {
+                    for o in &overrides {
+                        o.apply(&mut t)?;
+                        if deserialize(t.clone()).err().as_deref() == Some(msg.as_str()) {
+                            culprit = Some(o);
+                            break;
+                        }
+                    }
+                }
+                if let Some(o) = culprit {
+                    return Err(err(format!("--set {}: field '{}': {msg}", quote_set(&o.given), o.dotted())));
+                }
                 // The merged table has no positions; when the user's own text raises the same
                 // complaint, its span gives the line.
                 let line = toml::from_str::<Scenario>(text)
@@ -306,7 +379,14 @@ impl Scenario {
         sc.base_dir = base_dir.to_path_buf();
         sc.source = source.to_path_buf();
         sc.text = final_text;
-        sc.check()?;
+        sc.check().map_err(|e| match e {
+            // A field that an override set: say so, with the override as given.
+            ContactError::Field { path, field, message } => match overrides.iter().rev().find(|o| o.concerns(&field)) {
+                Some(o) => ContactError::Field { path, field, message: format!("{message} (from --set {})", quote_set(&o.given)) },
+                None => ContactError::Field { path, field, message },
+            },
+            other => other,
+        })?;
         Ok(sc)
     }
 
@@ -396,8 +476,8 @@ impl Scenario {
                 return Err(self.field("output.mcap", "empty file name (use false to write no MCAP log)".into()));
             }
         }
-        if let Some(Damping::Modal { ratio }) = &self.damping {
-            finite("damping.ratio", *ratio)?;
+        if let Some(d) = &self.damping {
+            d.check().map_err(|(field, message)| self.field(&format!("damping.{field}"), message))?;
         }
         Ok(())
     }
@@ -422,5 +502,61 @@ impl Scenario {
             ),
             RoadRef::Path(_) => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14, item 20: a `--set` value is one TOML value; a line break cannot smuggle a
+    /// second key in, and the key must be dotted bare keys.
+    #[test]
+    fn hostile_set_parses_one_key_and_one_value() {
+        let o = Override::parse("contact.window_deg = 30.0").unwrap();
+        assert_eq!((o.dotted(), o.value.clone()), ("contact.window_deg".to_string(), toml::Value::Float(30.0)));
+        assert_eq!(Override::parse("tyre=ring-fe").unwrap().value, toml::Value::String("ring-fe".into()));
+        let road = Override::parse("road={spacing_m=0.005, section=[{kind=\"flat\", length_m=3.0}]}").unwrap();
+        assert!(road.value.is_table(), "{:?}", road.value);
+        for bad in ["speed_kmh=80\nbogus=1", "speed_kmh=80\r\nbogus=1", "speed kmh=1", "a..b=1", "=1", "speed_kmh"] {
+            let e = Override::parse(bad).expect_err(bad).to_string();
+            assert!(e.starts_with("--set ") && e.lines().count() == 1, "{bad:?}: {e}");
+        }
+        let sc = Scenario::default_with(&["speed_kmh=80\nbogus=1".into()]);
+        assert!(sc.is_err(), "a smuggled key was accepted");
+    }
+
+    /// Issue 14, item 19: an override that does not fit its field names the `--set` and the key.
+    #[test]
+    fn hostile_set_errors_name_the_override_and_the_field() {
+        for (set, want) in [
+            ("speed_kmh=fast", "--set 'speed_kmh=fast': field 'speed_kmh': invalid type: string \"fast\", expected f64"),
+            ("contact.footprint=bogus", "--set 'contact.footprint=bogus': field 'contact.footprint'"),
+            ("contact.newton_max_iter=-5", "--set 'contact.newton_max_iter=-5': field 'contact.newton_max_iter'"),
+            ("output.csv=3", "--set 'output.csv=3': field 'output.csv'"),
+            ("speed_kmh=-3", "(from --set 'speed_kmh=-3')"),
+        ] {
+            let e = Scenario::default_with(&["duration_s=0.01".into(), set.into()]).expect_err(set).to_string();
+            assert!(e.contains(want) && e.lines().count() == 1, "{set}: got {e}\nexpected it to contain {want}");
+        }
+        // an error of the file itself still names its line, not an override
+        let e = Scenario::from_toml("tyre = 3\n", Path::new("s.toml"), Path::new("."), &["speed_kmh=10".into()]).unwrap_err().to_string();
+        assert!(e.contains("s.toml") && !e.contains("--set"), "{e}");
+    }
+
+    /// Issue 14, item 17: negative damping in a scenario is refused as in model files and
+    /// `--damping` (one rule, `Damping::check`).
+    #[test]
+    fn hostile_negative_damping_in_a_scenario_is_refused() {
+        for (set, field) in [
+            ("damping={kind=\"modal\", ratio=-1}", "damping.ratio"),
+            ("damping={kind=\"rayleigh\", alpha_per_s=-750, beta_s=0}", "damping.alpha_per_s"),
+            ("damping={kind=\"rayleigh\", alpha_per_s=750, beta_s=-1e-9}", "damping.beta_s"),
+        ] {
+            let e = Scenario::default_with(&[set.into()]).expect_err(set).to_string();
+            assert!(e.contains(&format!("field '{field}'")) && e.contains("≥ 0"), "{set}: {e}");
+        }
+        assert!(Damping::parse_cli("modal:-1").is_err());
+        Scenario::default_with(&["damping={kind=\"modal\", ratio=0.02}".into()]).unwrap();
     }
 }

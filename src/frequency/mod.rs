@@ -52,13 +52,20 @@ pub enum FrequencyError {
     /// An eigen-solve failed.
     #[error(transparent)]
     Rotation(#[from] crate::rotation::RotationError),
+    /// The IFFT Green's functions fail their own check against the exact pole–residue ones.
+    #[error("the Green's functions are off their exact pole–residue values by {error_rel:.3e} of the peak, above the limit {tol:.0e}: the step Δt = {dt_s:e} s is too coarse for the model's modes (raise --sample-rate-hz or --oversample); nothing written")]
+    Inaccurate { error_rel: f64, tol: f64, dt_s: f64 },
 }
+
+/// Largest max |h_IFFT − h_exact| / peak |h| that `rolltyre green` accepts (its defaults give
+/// about 1e-7; a plain IFFT at the loop's rate, 3e-3).
+pub const GREEN_CHECK_TOL: f64 = 1e-2;
 
 impl FrequencyError {
     /// True for numerical failures (exit code 1), false for bad input (exit code 2).
     pub fn is_numerical(&self) -> bool {
         match self {
-            FrequencyError::Singular { .. } | FrequencyError::Defective { .. } => true,
+            FrequencyError::Singular { .. } | FrequencyError::Defective { .. } | FrequencyError::Inaccurate { .. } => true,
             FrequencyError::Rotation(e) => e.is_numerical(),
             _ => false,
         }

@@ -119,7 +119,12 @@ impl DirectReceptance {
 
     /// H at every angular frequency of `w` (rad/s), in parallel.
     pub fn sweep(&self, w: &[f64]) -> Result<Vec<Mat<c64>>, FrequencyError> {
-        w.par_iter().map(|&w| self.eval(w)).collect()
+        w.par_iter()
+            .map(|&w| {
+                crate::interrupt::checkpoint("frequency");
+                self.eval(w)
+            })
+            .collect()
     }
 }
 
@@ -157,6 +162,9 @@ impl Poles {
         let n = 2 * m;
         let a = model.balanced_state_matrix(omega);
         let err = || FrequencyError::Rotation(crate::rotation::RotationError::Eigen { omega_rad_per_s: omega });
+        if !crate::linalg::all_finite(a.as_ref()) {
+            return Err(err());
+        }
         let e = a.eigen().map_err(|_| err())?;
         let values: Vec<c64> = (0..n).map(|i| e.S()[i]).collect();
         if values.iter().any(|v| !(v.re.is_finite() && v.im.is_finite())) {
@@ -262,6 +270,7 @@ impl PoleResidue {
             .map_init(
                 || Mat::zeros(self.lambda.len(), self.n_in()),
                 |s, &w| {
+                    crate::interrupt::checkpoint("frequency");
                     let mut h = Mat::zeros(self.n_out(), self.n_in());
                     self.eval_into(w, &mut h, s);
                     h

@@ -16,6 +16,7 @@ mod classify;
 pub mod format;
 mod model_file;
 pub mod npz;
+pub mod ranges;
 pub mod residual;
 pub mod ring_analytic;
 pub mod ring_fe;
@@ -165,6 +166,27 @@ impl Damping {
             .collect()
     }
 
+    /// Every coefficient finite and ≥ 0 (negative damping feeds energy in: a growing,
+    /// unphysical response). `Err((field, message))`, the field relative to the damping table.
+    /// Model files, scenarios and `--damping` all check through this one rule.
+    pub fn check(&self) -> Result<(), (String, String)> {
+        let check = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err((name.to_string(), format!("must be a finite number ≥ 0, got {v}")))
+            }
+        };
+        match *self {
+            Damping::None => Ok(()),
+            Damping::Modal { ratio } => check("ratio", ratio),
+            Damping::Rayleigh { alpha_per_s, beta_s } => {
+                check("alpha_per_s", alpha_per_s)?;
+                check("beta_s", beta_s)
+            }
+        }
+    }
+
     /// Parse the command-line form: `none`, `modal:ZETA`, `rayleigh:ALPHA[,BETA]`.
     pub fn parse_cli(s: &str) -> Result<Damping, String> {
         let bad = || {
@@ -232,6 +254,29 @@ pub struct ModalBase {
     pub rolling_radius_m: f64,
     /// Default damping that comes with the model.
     pub damping: Damping,
+}
+
+/// A contact candidate's outward normal against the geometry: finite, of unit length (within
+/// 1e-6), and facing away from the axle — its component along the in-plane radial direction
+/// of the node, `n · (x, y)/|(x, y)|`, is not negative (a tread faces outwards; a normal that
+/// points inwards would make the top of the tyre the contact patch). Sidewall nodes at the
+/// widest point of the section have a lateral normal (component 0) and pass.
+pub fn check_normal(node: &[f64; 3], n: &[f64; 3]) -> Result<(), String> {
+    if !n.iter().all(|v| v.is_finite()) {
+        return Err("is not finite".into());
+    }
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    if (len - 1.0).abs() > 1e-6 {
+        return Err(format!("has length {len}, expected a unit vector"));
+    }
+    let r = (node[0] * node[0] + node[1] * node[1]).sqrt();
+    if r > 0.0 {
+        let outward = (n[0] * node[0] + n[1] * node[1]) / r;
+        if outward < -1e-6 {
+            return Err(format!("points inwards (toward the axle: radial component {outward:.3}); contact normals must face away from the axle"));
+        }
+    }
+    Ok(())
 }
 
 impl ModalBase {
@@ -322,10 +367,11 @@ impl ModalBase {
                 return Err(bad(format!("line {li}: angles must increase strictly within [0, 2π)")));
             }
         }
-        for c in &self.contact {
+        for (i, c) in self.contact.iter().enumerate() {
             if c.node >= self.nodes.len() {
                 return Err(bad(format!("contact candidate on node {} out of range", c.node)));
             }
+            check_normal(&self.nodes_undeformed[c.node], &c.normal).map_err(|why| bad(format!("contact candidate {i} (node {}): normal {:?} {why}", c.node, c.normal)))?;
         }
         if let Some(r) = &self.rim_reaction {
             if r.nrows() != 6 || r.ncols() != m {

@@ -136,7 +136,7 @@ pub fn parse_model_file(path: &Path, text: &str) -> Result<ModelSpec, ModalBaseE
         path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "model".into())
     });
     let damping = file.damping.clone().unwrap_or(Damping::None);
-    check_damping(&damping).map_err(|(field, message)| ModalBaseError::ModelField {
+    damping.check().map_err(|(field, message)| ModalBaseError::ModelField {
         path: path.to_path_buf(),
         field: format!("damping.{field}"),
         message,
@@ -172,22 +172,4 @@ pub fn parse_model_file(path: &Path, text: &str) -> Result<ModelSpec, ModalBaseE
         }
     };
     Ok(ModelSpec { name, damping, ring })
-}
-
-fn check_damping(d: &Damping) -> Result<(), (String, String)> {
-    let check = |name: &str, v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(())
-        } else {
-            Err((name.to_string(), format!("must be a finite number ≥ 0, got {v}")))
-        }
-    };
-    match *d {
-        Damping::None => Ok(()),
-        Damping::Modal { ratio } => check("ratio", ratio),
-        Damping::Rayleigh { alpha_per_s, beta_s } => {
-            check("alpha_per_s", alpha_per_s)?;
-            check("beta_s", beta_s)
-        }
-    }
 }

@@ -82,6 +82,14 @@ impl RingAnalyticParams {
         if !(self.foundation_radial_n_per_m2.is_finite() && self.foundation_radial_n_per_m2 >= 0.0) {
             return Err(("foundation_radial_n_per_m2".into(), "must be a finite number ≥ 0".into()));
         }
+        {
+            use super::ranges::{check, DENSITY_KG_PER_M3, FOUNDATION_N_PER_M2, MIN_SECTION_M, RADIUS_M, YOUNGS_MODULUS_PA};
+            check("radius_m", self.radius_m, RADIUS_M, "m")?;
+            check("youngs_modulus_pa", self.youngs_modulus_pa, YOUNGS_MODULUS_PA, "Pa")?;
+            check("density_kg_per_m3", self.density_kg_per_m3, DENSITY_KG_PER_M3, "kg/m³")?;
+            check("section_radius_m", self.section_radius_m, (MIN_SECTION_M, self.radius_m), "m")?;
+            check("foundation_radial_n_per_m2", self.foundation_radial_n_per_m2, FOUNDATION_N_PER_M2, "N/m²")?;
+        }
         if !(8..=20000).contains(&self.nodes) {
             return Err(("nodes".into(), format!("must lie in 8..=20000, got {}", self.nodes)));
         }

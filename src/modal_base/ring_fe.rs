@@ -110,12 +110,19 @@ impl RingFeParams {
                 Err((name.to_string(), format!("must be a finite number ≥ 0, got {v}")))
             }
         };
+        use super::ranges::{check, DENSITY_KG_PER_M3, FOUNDATION_N_PER_M2, MIN_SECTION_M, RADIUS_M, YOUNGS_MODULUS_PA};
         pos("radius_m", self.radius_m)?;
         pos("youngs_modulus_pa", self.youngs_modulus_pa)?;
         pos("density_kg_per_m3", self.density_kg_per_m3)?;
         pos("section_radius_m", self.section_radius_m)?;
         nonneg("foundation_radial_n_per_m2", self.foundation_radial_n_per_m2)?;
         nonneg("foundation_tangential_n_per_m2", self.foundation_tangential_n_per_m2)?;
+        check("radius_m", self.radius_m, RADIUS_M, "m")?;
+        check("youngs_modulus_pa", self.youngs_modulus_pa, YOUNGS_MODULUS_PA, "Pa")?;
+        check("density_kg_per_m3", self.density_kg_per_m3, DENSITY_KG_PER_M3, "kg/m³")?;
+        check("section_radius_m", self.section_radius_m, (MIN_SECTION_M, f64::INFINITY), "m")?;
+        check("foundation_radial_n_per_m2", self.foundation_radial_n_per_m2, FOUNDATION_N_PER_M2, "N/m²")?;
+        check("foundation_tangential_n_per_m2", self.foundation_tangential_n_per_m2, FOUNDATION_N_PER_M2, "N/m²")?;
         if !(self.poisson_ratio.is_finite() && self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return Err(("poisson_ratio".into(), format!("must lie in (−1, 0.5), got {}", self.poisson_ratio)));
         }
@@ -272,6 +279,7 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
         message: format!("field '{field}': {message}"),
     })?;
     let mats = assemble(p);
+    crate::interrupt::checkpoint("model");
     let (vals, vecs) = crate::linalg::generalized_symmetric_eigen(mats.k.as_ref(), mats.m.as_ref())
         .map_err(|source| ModalBaseError::Eigen { what: format!("FE ring '{name}'"), source })?;
     let nm = p.modes;

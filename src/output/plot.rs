@@ -5,7 +5,7 @@
 
 use super::OutputError;
 use plotters::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 const FONT_PATHS: [&str; 5] = [
@@ -51,17 +51,9 @@ pub fn plot_kind(path: &Path) -> Result<PlotKind, OutputError> {
     }
 }
 
-/// Temporary sibling that keeps the extension (the PNG encoder picks the format by it).
-fn temp_keep_ext(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = format!(".tmp-{}-{name}", std::process::id());
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.join(tmp),
-        _ => PathBuf::from(tmp),
-    }
-}
-
-/// Render with `draw` to PNG or SVG at `path` (atomically), size in pixels.
+/// Render with `draw` to PNG or SVG at `path`, size in pixels. The picture is drawn and
+/// encoded in memory, then written atomically ([`crate::fsutil::atomic_write`]), so a failing
+/// disk is an I/O error naming the file (exit code 1) and never leaves a partial plot.
 /// `draw` is called with a drawing area of either backend through the two closures.
 pub fn render(
     path: &Path,
@@ -71,24 +63,29 @@ pub fn render(
 ) -> Result<(), OutputError> {
     let err = |message: String| OutputError::Plot { path: path.to_path_buf(), message };
     ensure_font().map_err(err)?;
-    let tmp = temp_keep_ext(path);
-    let result = match plot_kind(path)? {
+    let bytes = match plot_kind(path)? {
         PlotKind::Png => {
-            let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-            draw_png(root)
+            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            draw_png(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area()).map_err(err)?;
+            png_bytes(&rgb, size).map_err(err)?
         }
         PlotKind::Svg => {
-            let root = SVGBackend::new(&tmp, size).into_drawing_area();
-            draw_svg(root)
+            let mut svg = String::new();
+            draw_svg(SVGBackend::with_string(&mut svg, size).into_drawing_area()).map_err(err)?;
+            svg.into_bytes()
         }
     };
-    match result {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|source| OutputError::Io { path: path.to_path_buf(), source }),
-        Err(m) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(err(m))
-        }
-    }
+    crate::fsutil::atomic_write(path, &bytes).map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+}
+
+/// PNG encoding of an RGB8 buffer of `size` pixels (in memory).
+pub fn png_bytes(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, size.0, size.1, image::ColorType::Rgb8)
+        .map_err(|e| format!("PNG encoding: {e}"))?;
+    Ok(out)
 }
 
 /// A series of points or a line for [`xy_chart`].

@@ -26,7 +26,11 @@ impl CsvTable {
 pub fn write_csv(path: &Path, table: &CsvTable) -> Result<(), OutputError> {
     crate::fsutil::atomic_write_with(path, |w| {
         writeln!(w, "{}", table.header.join(","))?;
-        for r in &table.rows {
+        for (i, r) in table.rows.iter().enumerate() {
+            if i % 4096 == 0 {
+                crate::interrupt::checkpoint("csv-rows");
+                crate::fsutil::poll_interrupt()?;
+            }
             writeln!(w, "{}", r.join(","))?;
         }
         Ok(())

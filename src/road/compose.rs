@@ -108,6 +108,11 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
     let mut features: Vec<(usize, Vec<f64>, Option<[f64; 2]>)> = vec![];
     for (k, sec) in spec.sections.iter().enumerate() {
         let what = format!("section {}", k + 1);
+        if let Section::Step { height_m } | Section::Cleat { height_m, .. } | Section::CosineBump { height_m, .. } = sec {
+            if !height_m.is_finite() {
+                return Err(bad(format!("{what}: height_m = {height_m}: expected a finite number")));
+            }
+        }
         match sec {
             Section::Flat { length_m } => push_flat(&mut base, count(*length_m, &what)?, level),
             Section::Step { height_m } => {
@@ -175,10 +180,22 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
             }
         }
     };
+    // Finite inputs can still add up to an overflow (two steps of 1e308 m): refuse it.
+    let finite = |h: &[f64], stride: usize| -> Result<(), RoadError> {
+        match h.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(bad(format!(
+                "the composed height at s = {} m is {} (the section heights add up beyond the range of numbers)",
+                (i / stride) as f64 * dx,
+                h[i]
+            ))),
+            None => Ok(()),
+        }
+    };
     match (spec.width_m, spec.lateral_spacing_m) {
         (None, None) => {
             let mut h = base;
             apply(&mut h, 1, 0);
+            finite(&h, 1)?;
             Ok(Road::new(Geometry::Profile(Profile::new(s, h))))
         }
         (Some(w), Some(dz)) => {
@@ -210,6 +227,7 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
                     }
                 }
             }
+            finite(&h, nz)?;
             Ok(Road::new(Geometry::Surface(Surface {
                 s,
                 z: Axis::Uniform { first: zs[0], step: dz, n: nz },
@@ -219,5 +237,26 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
             })))
         }
         _ => Err(bad("width_m and lateral_spacing_m must be given together".into())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14, item 12: two steps of 1e308 m are each finite, their sum is not: refused, naming
+    /// where; a NaN height is refused naming its section.
+    #[test]
+    fn hostile_heights_that_overflow_are_refused() {
+        let spec: RoadSpec = toml::from_str(
+            "spacing_m = 0.01\n[[section]]\nkind = \"flat\"\nlength_m = 1.0\n[[section]]\nkind = \"step\"\nheight_m = 1e308\n[[section]]\nkind = \"step\"\nheight_m = 1e308\n[[section]]\nkind = \"flat\"\nlength_m = 1.0\n",
+        )
+        .unwrap();
+        let e = compose_road(&spec).unwrap_err().to_string();
+        assert!(e.contains("the composed height at s = ") && e.contains("inf"), "{e}");
+        let mut spec = spec;
+        spec.sections[1] = Section::Cleat { height_m: f64::NAN, length_m: 0.1, z_range_m: None };
+        let e = compose_road(&spec).unwrap_err().to_string();
+        assert!(e.contains("section 2: height_m = NaN"), "{e}");
     }
 }

@@ -84,12 +84,27 @@ pub fn write_csv_string(road: &Road) -> String {
     String::from_utf8(out).expect("ascii")
 }
 
+/// `v` with `decimals` fixed decimals when that reads back as exactly `v` (today's files stay
+/// as they were), else in the shortest exponent form that does (`1e-300`): a written road
+/// always reads back as the same numbers.
+pub fn round_trip(v: f64, decimals: usize) -> String {
+    let fixed = format!("{v:.decimals$}");
+    if fixed.parse::<f64>().ok() == Some(v) {
+        fixed
+    } else {
+        format!("{v:e}")
+    }
+}
+
 fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
     match &road.geometry {
         Geometry::Profile(p) => {
             writeln!(w, "s_m,height_m")?;
             for i in 0..p.s.len() {
-                writeln!(w, "{:.6},{:.9}", p.s.node(i), p.height_m[i])?;
+                if i % 4096 == 0 {
+                    crate::fsutil::poll_interrupt()?;
+                }
+                writeln!(w, "{},{}", round_trip(p.s.node(i), 6), round_trip(p.height_m[i], 9))?;
             }
         }
         Geometry::Surface(g) => {
@@ -100,9 +115,12 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
             writeln!(w)?;
             let nz = g.z.len();
             for i in 0..g.s.len() {
-                write!(w, "{:.6}", g.s.node(i))?;
+                if i % 4096 == 0 {
+                    crate::fsutil::poll_interrupt()?;
+                }
+                write!(w, "{}", round_trip(g.s.node(i), 6))?;
                 for j in 0..nz {
-                    write!(w, ",{:.9}", g.height_m[i * nz + j])?;
+                    write!(w, ",{}", round_trip(g.height_m[i * nz + j], 9))?;
                 }
                 writeln!(w)?;
             }
@@ -114,5 +132,5 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
 /// Write the road as CSV atomically.
 pub fn write_csv(road: &Road, path: &Path) -> Result<(), RoadError> {
     crate::fsutil::atomic_write_with(path, |w| write_csv_to(road, w))
-        .map_err(|source| RoadError::Io { path: path.to_path_buf(), source })
+        .map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
 }

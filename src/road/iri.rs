@@ -113,6 +113,7 @@ pub fn discretise(dt: f64) -> ([[f64; 4]; 4], [f64; 4]) {
 
 /// Number of samples in the moving-average base for spacing `dx`: `k = max(1, round(0.25/dx))`.
 pub fn base_samples(dx: f64) -> usize {
+    // (saturates at usize::MAX for a spacing far below the base length)
     ((BASE_M / dx).round() as usize).max(1)
 }
 
@@ -121,7 +122,8 @@ pub fn base_samples(dx: f64) -> usize {
 pub fn iri_m_per_km(y: &[f64], dx: f64) -> Option<f64> {
     let k = base_samples(dx);
     let i11 = (INIT_M / dx).round() as usize;
-    if y.len() < i11.max(k) + 2 {
+    // `as usize` saturates for a tiny spacing (11 m / 1e-300 m): the sum must not wrap.
+    if y.len() < i11.max(k).saturating_add(2) {
         return None;
     }
     let (st, pr) = discretise(dx / SPEED_M_PER_S);

@@ -43,7 +43,7 @@ use std::path::{Path, PathBuf};
 
 pub use axis::Axis;
 pub use compose::{compose_road, parse_road_toml, RoadSpec, Section};
-pub use csv::{write_csv, write_csv_string};
+pub use csv::{round_trip, write_csv, write_csv_string};
 pub use surface::{Border, FootprintMode, Geometry, Profile, Road, Surface};
 
 /// Largest number of height values a reader accepts (checked from headers before allocating).
@@ -55,6 +55,9 @@ pub enum RoadError {
     /// The file could not be read.
     #[error("{}: {source}", .path.display())]
     Io { path: PathBuf, source: std::io::Error },
+    /// An output could not be written (a full disk, a missing directory): exit code 1.
+    #[error("{}: {source}", .path.display())]
+    Write { path: PathBuf, source: std::io::Error },
     /// Bad content at a line of a text file (1-based).
     #[error("{}:{line}: {message}", .path.display())]
     Line { path: PathBuf, line: usize, message: String },

@@ -51,21 +51,26 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
                 draw(&root, d).map_err(|e| err(e.to_string()))?;
                 root.present().map_err(|e| err(e.to_string()))?;
             }
-            crate::fsutil::atomic_write(path, svg.as_bytes()).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })
+            crate::fsutil::atomic_write(path, svg.as_bytes()).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
         }
         "png" => {
             register_font().map_err(err)?;
-            // plotters encodes the PNG to a scratch file; its bytes then go through atomic_write
-            let scratch = std::env::temp_dir().join(format!("rolltyre-plot-{}-{}.png", std::process::id(), path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()));
-            let drawn = (|| -> Result<(), String> {
-                let root = BitMapBackend::new(&scratch, (900, 700)).into_drawing_area();
-                draw(&root, d).map_err(|e| e.to_string())?;
-                root.present().map_err(|e| e.to_string())
-            })();
-            let bytes = drawn.and_then(|_| std::fs::read(&scratch).map_err(|e| e.to_string()));
-            let _ = std::fs::remove_file(&scratch);
-            let bytes = bytes.map_err(err)?;
-            crate::fsutil::atomic_write(path, &bytes).map_err(|source| RoadError::Io { path: path.to_path_buf(), source })
+            // drawn and encoded in memory; the bytes then go through atomic_write
+            let size = (900u32, 700u32);
+            let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+                draw(&root, d).map_err(|e| err(e.to_string()))?;
+                root.present().map_err(|e| err(e.to_string()))?;
+            }
+            let mut bytes = Vec::new();
+            {
+                use image::ImageEncoder;
+                image::codecs::png::PngEncoder::new(&mut bytes)
+                    .write_image(&rgb, size.0, size.1, image::ColorType::Rgb8)
+                    .map_err(|e| err(format!("PNG encoding: {e}")))?;
+            }
+            crate::fsutil::atomic_write(path, &bytes).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
         }
         _ => Err(err(format!("plot file extension '.{ext}': expected .png or .svg"))),
     }

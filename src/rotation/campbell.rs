@@ -142,6 +142,7 @@ pub fn campbell(base: &ModalBase, model: &RotatingModel, speeds_kmh: &[f64]) -> 
     let per_speed: Vec<Result<Vec<CampbellPoint>, RotationError>> = speeds_kmh
         .par_iter()
         .map(|&v| {
+            crate::interrupt::checkpoint("speed");
             let omega = spin_rad_per_s(kmh_to_m_per_s(v), model.rolling_radius_m);
             label_eigen(base, model, &classes, v, omega)
         })

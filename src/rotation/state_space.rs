@@ -116,6 +116,9 @@ impl RotatingModel {
     /// returned for the state x = [η; η̇]).
     pub fn eigen(&self, omega: f64) -> Result<StateEigen, RotationError> {
         let a = self.balanced_state_matrix(omega);
+        if !crate::linalg::all_finite(a.as_ref()) {
+            return Err(RotationError::Eigen { omega_rad_per_s: omega });
+        }
         let e = a.eigen().map_err(|_| RotationError::Eigen { omega_rad_per_s: omega })?;
         let n = a.nrows();
         let m = self.m();
@@ -132,6 +135,9 @@ impl RotatingModel {
     /// Eigenvalues of A(Ω) only (balanced, as [`RotatingModel::eigen`]).
     pub fn eigenvalues(&self, omega: f64) -> Result<Vec<c64>, RotationError> {
         let a = self.balanced_state_matrix(omega);
+        if !crate::linalg::all_finite(a.as_ref()) {
+            return Err(RotationError::Eigen { omega_rad_per_s: omega });
+        }
         let v = a.eigenvalues().map_err(|_| RotationError::Eigen { omega_rad_per_s: omega })?;
         if v.iter().any(|v| !v.re.is_finite() || !v.im.is_finite()) {
             return Err(RotationError::Eigen { omega_rad_per_s: omega });

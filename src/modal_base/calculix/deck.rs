@@ -234,8 +234,11 @@ fn count(name: &str, v: usize, min: usize, max: usize) -> Result<(), (String, St
 }
 
 fn check_material(prefix: &str, m: &Material) -> Result<(), (String, String)> {
+    use crate::modal_base::ranges::{check, DENSITY_KG_PER_M3, YOUNGS_MODULUS_PA};
     positive(&format!("{prefix}youngs_modulus_pa"), m.youngs_modulus_pa)?;
     positive(&format!("{prefix}density_kg_per_m3"), m.density_kg_per_m3)?;
+    check(&format!("{prefix}youngs_modulus_pa"), m.youngs_modulus_pa, YOUNGS_MODULUS_PA, "Pa")?;
+    check(&format!("{prefix}density_kg_per_m3"), m.density_kg_per_m3, DENSITY_KG_PER_M3, "kg/m³")?;
     if !(m.poisson.is_finite() && m.poisson > -1.0 && m.poisson < 0.5) {
         return Err((format!("{prefix}poisson"), format!("must lie in (−1, 0.5), got {}", m.poisson)));
     }
@@ -248,6 +251,12 @@ impl TorusParams {
         positive("outer_radius_m", self.outer_radius_m)?;
         positive("section_radius_m", self.section_radius_m)?;
         positive("wall_m", self.wall_m)?;
+        {
+            use crate::modal_base::ranges::{check, MIN_SECTION_M, RADIUS_M};
+            check("outer_radius_m", self.outer_radius_m, RADIUS_M, "m")?;
+            check("section_radius_m", self.section_radius_m, (MIN_SECTION_M, self.outer_radius_m), "m")?;
+            check("wall_m", self.wall_m, (MIN_SECTION_M, self.outer_radius_m), "m")?;
+        }
         if self.wall_m >= self.section_radius_m {
             return Err(("wall_m".into(), "must be smaller than section_radius_m".into()));
         }
@@ -261,8 +270,9 @@ impl TorusParams {
         if !(self.rim_half_angle_deg.is_finite() && self.rim_half_angle_deg >= 0.0 && self.rim_half_angle_deg < 90.0) {
             return Err(("rim_half_angle_deg".into(), "must lie in [0, 90)".into()));
         }
-        if !(self.tread_half_angle_deg.is_finite() && self.tread_half_angle_deg > 0.0 && self.tread_half_angle_deg <= 180.0) {
-            return Err(("tread_half_angle_deg".into(), "must lie in (0, 180]".into()));
+        // Beyond 90° the candidates would face the axle (their normals point inwards).
+        if !(self.tread_half_angle_deg.is_finite() && self.tread_half_angle_deg > 0.0 && self.tread_half_angle_deg <= 90.0) {
+            return Err(("tread_half_angle_deg".into(), "must lie in (0, 90] (the tread faces away from the axle)".into()));
         }
         if self.refine_deg != 0.0 || self.refine_n != 0 {
             graded_circle(self.n_circ, -90f64.to_radians(), self.refine_deg.to_radians(), self.refine_n, self.refine_growth)
@@ -807,6 +817,17 @@ pub fn build_deck_graded(
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(format!("ground.{name} = {v} must be a finite number > 0")));
             }
+        }
+        // The tread can be pressed in by less than the section's height (tread to rim): a
+        // larger deflection puts the ground through the rim (and far beyond the linear range).
+        let inner_radius = sec.points.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
+        let section_height = outer_radius - inner_radius;
+        if g.deflection_m >= section_height {
+            return Err(bad(format!(
+                "ground deflection {} mm must be smaller than the section height {:.1} mm (tread to rim): the ground would pass through the rim",
+                g.deflection_m * 1e3,
+                section_height * 1e3
+            )));
         }
         // A block of 8-node bricks under the tyre, fixed, its top face at y = −R − gap.
         let half_x = 0.6 * outer_radius;

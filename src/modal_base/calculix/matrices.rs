@@ -3,7 +3,8 @@
 //! * `JOB.dof` (matrix storage): one line `node.direction` per equation (free DOF), in
 //!   equation order.
 //! * `JOB.mas`, `JOB.sti` (matrix storage): `row col value` per line, 1-based equation
-//!   numbers, the upper triangle including the diagonal.
+//!   numbers, the upper triangle including the diagonal. Every equation has its (positive)
+//!   diagonal entry; a file without all of them is refused as incomplete.
 //! * `JOB.eig` (`*FREQUENCY, STORAGE=YES`, binary, native endianness, 4-byte integers as in
 //!   Debian's ccx 2.20): `int cyclic (0)`, `int hermitian`, `int perturbation`; if the
 //!   perturbation flag is 1, the static state `vold` (4 doubles per node: temperature and
@@ -70,6 +71,7 @@ pub fn read_upper_triangle(path: &Path, n: usize) -> Result<CsrMatrix, CalculixE
 /// Parse `.mas` / `.sti` text (see [`read_upper_triangle`]).
 pub fn parse_upper_triangle(text: &str, path: &Path, n: usize) -> Result<CsrMatrix, CalculixError> {
     let mut t: Vec<(usize, usize, f64)> = Vec::new();
+    let mut diagonal = vec![false; n];
     for (li, line) in text.lines().enumerate() {
         let mut it = line.split_whitespace();
         let (Some(a), Some(b), Some(v)) = (it.next(), it.next(), it.next()) else {
@@ -90,6 +92,12 @@ pub fn parse_upper_triangle(text: &str, path: &Path, n: usize) -> Result<CsrMatr
         if i > j {
             return Err(perr(path, li + 1, format!("({i}, {j}) below the diagonal: expected the upper triangle")));
         }
+        if i == j {
+            if v <= 0.0 {
+                return Err(perr(path, li + 1, format!("diagonal entry ({i}, {i}) = {v}: a mass or stiffness matrix has a positive diagonal")));
+            }
+            diagonal[i - 1] = true;
+        }
         if v == 0.0 {
             continue;
         }
@@ -97,6 +105,18 @@ pub fn parse_upper_triangle(text: &str, path: &Path, n: usize) -> Result<CsrMatr
         if i != j {
             t.push((j - 1, i - 1, v));
         }
+    }
+    // Completeness: ccx writes every diagonal entry (positive for mass and stiffness), so a
+    // missing one means a file cut short, or one that belongs to another job's .dof.
+    if let Some(i) = diagonal.iter().position(|d| !d) {
+        let have = diagonal.iter().filter(|d| **d).count();
+        return Err(CalculixError::File {
+            path: path.to_path_buf(),
+            message: format!(
+                "incomplete matrix: no diagonal entry for equation {} ({have} of the {n} equations of the .dof have one): the file is cut short, or belongs to another job",
+                i + 1
+            ),
+        });
     }
     Ok(CsrMatrix::from_triplets(n, n, t))
 }
