@@ -91,8 +91,6 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     crate::fsutil::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     let sim = Simulation::prepare(scenario)?;
-    crate::contact::patch_edge::check_static(&sim)?;
-    crate::contact::budget::check(&sim, npz || mcap_path.is_some())?;
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
     }

@@ -151,12 +151,7 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     let prepared: Vec<Result<Simulation, (String, Error)>> =
         pool.install(|| cases.par_iter().map(|c| Simulation::prepare(c.scenario.clone()).map_err(|e| (c.name.clone(), e))).collect());
     let mut sims = Vec::with_capacity(prepared.len());
-    for (c, p) in cases.iter().zip(prepared) {
-        let npz = c.scenario.output.frame_rate_hz > 0.0;
-        let p = p.and_then(|s| {
-            crate::contact::patch_edge::check_static(&s).and_then(|_| crate::contact::budget::check(&s, npz)).map_err(|e| (c.name.clone(), Error::Contact(e)))?;
-            Ok(s)
-        });
+    for p in prepared {
         match p {
             Ok(s) => sims.push(s),
             Err((name, e)) if e.exit_code() == 2 => return Err(Error::Usage(format!("sweep run {name}: {e}"))),
