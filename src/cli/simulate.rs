@@ -9,6 +9,7 @@ use crate::Error;
 use clap::Args;
 use super::progress::SimProgress;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Set by SIGINT; the time loop polls it and stops cleanly.
 pub use crate::interrupt::INTERRUPTED;
@@ -17,6 +18,26 @@ pub use crate::interrupt::INTERRUPTED;
 /// the process at once ([`crate::interrupt`]; the handler itself is installed in `main`).
 pub(super) fn install_sigint() {
     crate::interrupt::set_mode(crate::interrupt::Mode::Poll);
+}
+
+/// Test hook: with `ROLLTYRE_TEST_SIGINT_AT_STEP=N` in the environment, the process raises
+/// SIGINT on itself once a run's progress report has passed time step `N` (reports come every
+/// 1 % of a run), so interrupt tests stop the time loop mid-way whatever the machine's speed,
+/// through the real handler. Without the variable this does nothing.
+pub(super) fn sigint_test_hook(sample_rate_hz: f64) -> impl Fn(f64) + Sync {
+    static RAISED: AtomicBool = AtomicBool::new(false);
+    let at_step: Option<f64> = std::env::var("ROLLTYRE_TEST_SIGINT_AT_STEP").ok().and_then(|v| v.trim().parse().ok());
+    move |t_s: f64| {
+        if let Some(n) = at_step {
+            if t_s * sample_rate_hz + 0.5 >= n && !RAISED.swap(true, Ordering::SeqCst) {
+                #[cfg(unix)]
+                // SAFETY: raise(3) sends a signal to this process; the handler is installed.
+                unsafe {
+                    libc::raise(libc::SIGINT);
+                }
+            }
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -107,7 +128,11 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
-    let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| bar.set(t));
+    let hook = sigint_test_hook(sim.scenario.sample_rate_hz);
+    let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
+        bar.set(t);
+        hook(t);
+    });
     bar.finish();
     if let Some((step, c, t)) = crate::contact::patch_edge::first_step_at_edge(&sim.points, &out.forces) {
         eprintln!(
