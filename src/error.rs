@@ -53,6 +53,11 @@ impl Error {
 
     /// True when the cause is a Ctrl-C (an abandoned write carries it inside an `io::Error`).
     fn is_interrupted(&self) -> bool {
+        // (`#[error(transparent)]` hands `source()` on to the inner error's source, so the
+        // variant itself is matched here, and wrapped ones below)
+        if matches!(self, Error::Interrupted(_)) {
+            return true;
+        }
         let mut e: Option<&(dyn std::error::Error + 'static)> = Some(self);
         while let Some(cur) = e {
             if cur.downcast_ref::<crate::interrupt::Interrupted>().is_some() {
