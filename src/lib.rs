@@ -55,5 +55,6 @@ pub mod output;
 pub mod road;
 pub mod rotation;
 pub mod units;
+pub mod wheel;
 
 pub use error::Error;

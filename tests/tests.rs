@@ -10,3 +10,4 @@ mod fe;
 mod robustness;
 mod residual;
 mod fe_patch;
+mod wheel;

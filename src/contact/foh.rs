@@ -165,23 +165,7 @@ impl FohModal {
                 "the state matrix is not diagonalisable to working accuracy (‖VV⁻¹ − I‖ = {worst:.1e}); a free tyre with rigid-body modes cannot roll on the modal path"
             )));
         }
-        // Keep one member of each conjugate pair (Im λ > 0) and the real eigenvalues.
-        let is_real = |z: c64| z.im.abs() <= 1e-14 * z.norm();
-        let (mut kept, mut weight, mut n_neg) = (Vec::new(), Vec::new(), 0usize);
-        for (k, z) in eig.values.iter().enumerate() {
-            if is_real(*z) {
-                kept.push(k);
-                weight.push(1.0);
-            } else if z.im > 0.0 {
-                kept.push(k);
-                weight.push(2.0);
-            } else {
-                n_neg += 1;
-            }
-        }
-        if n_neg != weight.iter().filter(|w| **w == 2.0).count() {
-            return Err(ContactError::Numerical("the eigenvalues of the real state matrix are not in conjugate pairs".into()));
-        }
+        let (kept, weight) = keep_upper_half(&eig.values, &[])?;
         let n = kept.len();
         let v = Mat::from_fn(2 * m, n, |i, k| vfull[(i, kept[k])]);
         let vinv = Mat::from_fn(n, 2 * m, |k, j| vinv_full[(kept[k], j)]);
@@ -218,6 +202,67 @@ impl FohModal {
         Ok(FohModal { dt_s: dt, m, nc, lambda, weight, e, w0, w1, vb, w2t, cv, e_re, e_im, h0, v, vinv })
     }
 
+    /// Discretise a general real system `ẋ = A x + B u`, `y = C x` from the eigen-decomposition
+    /// of A (`values`, the columns of `vectors`), leaving out the eigenpairs listed in
+    /// `exclude` (stepped elsewhere: the coupled hub's rigid-body pair). `B` is N × n_in,
+    /// `C` n_out × N; [`FohModal::h0`] is then n_out × n_in. N must be even (`x = [q; q̇]`).
+    pub fn from_eigen(values: &[c64], vectors: &Mat<c64>, b: &Mat<f64>, c: &Mat<f64>, dt: f64, exclude: &[usize]) -> Result<FohModal, ContactError> {
+        let nfull = vectors.nrows();
+        let (n_in, n_out) = (b.ncols(), c.nrows());
+        let vinv_full = vectors.partial_piv_lu().inverse();
+        let prod = vectors * &vinv_full;
+        let mut worst = 0.0f64;
+        for i in 0..nfull {
+            for j in 0..nfull {
+                let e = if i == j { 1.0 } else { 0.0 };
+                worst = worst.max((prod[(i, j)] - c64::new(e, 0.0)).norm());
+            }
+        }
+        if !(worst < 1e-6) {
+            return Err(ContactError::Numerical(format!(
+                "the coupled state matrix is not diagonalisable to working accuracy (‖VV⁻¹ − I‖ = {worst:.1e})"
+            )));
+        }
+        let (kept, weight) = keep_upper_half(values, exclude)?;
+        let n = kept.len();
+        let v = Mat::from_fn(nfull, n, |i, k| vectors[(i, kept[k])]);
+        let vinv = Mat::from_fn(n, nfull, |k, j| vinv_full[(kept[k], j)]);
+        let lambda: Vec<c64> = kept.iter().map(|&k| values[k]).collect();
+        let (mut w0, mut w1, mut vb, mut w2t) = (SplitMat::zeros(n, n_in), SplitMat::zeros(n, n_in), SplitMat::zeros(n, n_in), SplitMat::zeros(n_in, n));
+        let mut e = vec![c64::new(0.0, 0.0); n];
+        for k in 0..n {
+            let (ek, b0, b1) = hold_weights(lambda[k], dt);
+            e[k] = ek;
+            for i in 0..n_in {
+                let mut s = c64::new(0.0, 0.0);
+                for j in 0..nfull {
+                    if b[(j, i)] != 0.0 {
+                        s += vinv[(k, j)] * b[(j, i)];
+                    }
+                }
+                vb.set(k, i, s);
+                w0.set(k, i, b0 * s);
+                w1.set(k, i, b1 * s);
+                w2t.set(i, k, (ek * b1 + b0) * s);
+            }
+        }
+        let mut cv = SplitMat::zeros(n_out, n);
+        for i in 0..n_out {
+            for k in 0..n {
+                let mut s = c64::new(0.0, 0.0);
+                for j in 0..nfull {
+                    if c[(i, j)] != 0.0 {
+                        s += v[(j, k)] * c[(i, j)];
+                    }
+                }
+                cv.set(i, k, s * weight[k]);
+            }
+        }
+        let h0 = Mat::from_fn(n_out, n_in, |i, j| (0..n).map(|k| (cv.get(i, k) * w1.get(k, j)).re).sum());
+        let (e_re, e_im) = (e.iter().map(|z| z.re).collect(), e.iter().map(|z| z.im).collect());
+        Ok(FohModal { dt_s: dt, m: nfull / 2, nc: n_in, lambda, weight, e, w0, w1, vb, w2t, cv, e_re, e_im, h0, v, vinv })
+    }
+
     /// Number of kept complex states (m for an underdamped model; see the module doc).
     pub fn n_states(&self) -> usize {
         self.lambda.len()
@@ -237,7 +282,7 @@ impl FohModal {
     /// Static patch displacement under constant forces, from the fixed point: Re(C V z).
     pub fn static_response(&self, f: &[f64], out: &mut [f64]) {
         let z = self.fixed_point(f);
-        for i in 0..self.nc {
+        for i in 0..self.cv.rows {
             out[i] = (0..self.n_states()).map(|k| (self.cv.get(i, k) * z[k]).re).sum();
         }
     }
@@ -270,7 +315,7 @@ impl FohModal {
             }
             zp[k] = s;
         }
-        for i in 0..nc {
+        for i in 0..self.cv.rows {
             r[i] = (0..n).map(|k| (self.cv.get(i, k) * zp[k]).re).sum();
         }
     }
@@ -290,7 +335,7 @@ impl FohModal {
     /// `y₁ = E z₀ + β₀ V⁻¹B f₀`.
     pub fn start(&self, z0: &[c64], f0: &[f64]) -> StepState {
         let mut zp = vec![c64::new(0.0, 0.0); self.n_states()];
-        let mut r = vec![0.0; self.nc];
+        let mut r = vec![0.0; self.cv.rows];
         self.predict(z0, f0, &mut zp, &mut r);
         StepState { re: zp.iter().map(|z| z.re).collect(), im: zp.iter().map(|z| z.im).collect() }
     }
@@ -327,6 +372,31 @@ impl FohModal {
         }
         OutputRows { a, af, nc }
     }
+}
+
+/// Keep one member of each conjugate pair (Im λ > 0) and the real eigenvalues, skipping the
+/// indices in `exclude`: the kept indices and their weights (2 for a pair, 1 for a real root).
+fn keep_upper_half(values: &[c64], exclude: &[usize]) -> Result<(Vec<usize>, Vec<f64>), ContactError> {
+    let is_real = |z: c64| z.im.abs() <= 1e-14 * z.norm();
+    let (mut kept, mut weight, mut n_neg) = (Vec::new(), Vec::new(), 0usize);
+    for (k, z) in values.iter().enumerate() {
+        if exclude.contains(&k) {
+            continue;
+        }
+        if is_real(*z) {
+            kept.push(k);
+            weight.push(1.0);
+        } else if z.im > 0.0 {
+            kept.push(k);
+            weight.push(2.0);
+        } else {
+            n_neg += 1;
+        }
+    }
+    if n_neg != weight.iter().filter(|w| **w == 2.0).count() {
+        return Err(ContactError::Numerical("the eigenvalues of the real state matrix are not in conjugate pairs".into()));
+    }
+    Ok((kept, weight))
 }
 
 /// `Re(a · z)`.

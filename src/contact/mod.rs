@@ -23,8 +23,11 @@
 //! 5. **Hub wrench**: the rim (foundation) reactions `R η` (+ `β_R R η̇`), and as a check the
 //!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
 
+pub mod coupled_foh;
 pub mod foh;
 pub mod history;
+pub mod hub;
+mod coupled_run;
 pub mod law;
 pub mod newton;
 mod points;

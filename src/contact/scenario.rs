@@ -73,6 +73,26 @@ newton_max_iter = 50
 # quasi-statically), and their static rim reaction to the hub wrench.
 residual_flexibility = false
 
+# The hub's boundary condition (crate::wheel, docs/wheel.md). Default: the rim held at its
+# static height (a rigid axle: drum and cleat rigs):
+# [hub]
+# kind = "fixed"
+# A quarter car (the sprung mass is the load's share, load_n / g − unsprung_mass_kg):
+# [hub]
+# kind = "quarter_car"
+# unsprung_mass_kg = 40.0        # wheel, tyre, brake, carrier (the tyre model's mass included)
+# spring_n_per_m = 20000.0       # suspension spring at the wheel
+# damper_n_s_per_m = 1200.0      # suspension damper
+# bushing_x_n_per_m = 300000.0   # fore–aft compliance of the hub on the body
+# bushing_x_n_s_per_m = 1000.0
+# gravity_m_per_s2 = 9.81
+# Or a rig's measured hub motion (s; m, relative to the static state; cubic splines):
+# [hub]
+# kind = "prescribed"
+# t_s = [0.0, 0.5, 1.0]
+# y_m = [0.0, 0.002, 0.0]
+# x_m = [0.0, 0.0, 0.0]
+
 [output]
 # Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
 csv = true
@@ -213,6 +233,9 @@ pub struct Scenario {
     pub allow_supercritical: bool,
     pub contact: ContactParams,
     pub output: OutputParams,
+    /// `[hub]`: the hub's boundary condition (default: fixed, the rigid axle).
+    #[serde(default)]
+    pub hub: crate::wheel::HubSpec,
     /// Directory that relative paths are resolved against (not a TOML field).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -395,6 +418,26 @@ impl Scenario {
             if p.trim().is_empty() {
                 return Err(self.field("output.mcap", "empty file name (use false to write no MCAP log)".into()));
             }
+        }
+        let wheel_field = |e: crate::wheel::FieldError| self.field(&e.field, e.message);
+        match &self.hub {
+            crate::wheel::HubSpec::QuarterCar(q) => {
+                q.check().map_err(wheel_field)?;
+                let Some(load) = self.load_n else {
+                    return Err(self.field("hub.kind", "a quarter car needs load_n (its sprung mass is the load's share), not hub_height_m".into()));
+                };
+                q.sprung_mass_kg(load).map_err(wheel_field)?;
+            }
+            crate::wheel::HubSpec::Prescribed(p) => {
+                crate::wheel::HubMotion::new(p, self.duration_s).map_err(wheel_field)?;
+            }
+            crate::wheel::HubSpec::Fixed => {}
+        }
+        if !self.hub.is_fixed() && self.solver == SolverPath::Green {
+            return Err(self.field(
+                "solver",
+                format!("the Green's-function path needs a fixed hub (hub.kind = \"{}\"): use solver = \"modal\"", self.hub.kind()),
+            ));
         }
         if let Some(Damping::Modal { ratio }) = &self.damping {
             finite("damping.ratio", *ratio)?;

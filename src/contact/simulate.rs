@@ -32,6 +32,8 @@ pub struct HubRecord {
     pub fz_momentum_n: f64,
     /// Longitudinal force (ISO X) from the momentum balance, N.
     pub fx_momentum_n: f64,
+    /// The hub's motion when it moves (`[hub]` prescribed or quarter car); `None` for a fixed hub.
+    pub hub: Option<super::hub::HubSample>,
 }
 
 /// Full-tyre response frames: modal coordinates at the frame rate (u = Φ η).
@@ -60,6 +62,9 @@ pub struct RunOutput {
     pub newton_max: usize,
     pub newton_worst_residual_n: f64,
     pub wall_s: f64,
+    /// The coupled run's full state x = [q; q̇] at every step (steps × N), when
+    /// [`Simulation::record_state`] is set (energy checks); empty otherwise.
+    pub states: Vec<f64>,
 }
 
 /// A prepared run.
@@ -88,8 +93,14 @@ pub struct Simulation {
     pub highest_frequency_hz: f64,
     pub warnings: Vec<String>,
     pub probe_labels: Vec<String>,
-    footprint: FootprintMode,
-    half_length_m: f64,
+    /// The coupled tyre-and-hub system when the hub moves (`[hub]` not fixed).
+    pub hub: Option<super::hub::HubRun>,
+    /// Record the coupled run's full state at every step into [`RunOutput::states`].
+    pub record_state: bool,
+    /// Probe rows over η (for the coupled run).
+    pub(super) probe_q: Vec<Vec<f64>>,
+    pub(super) footprint: FootprintMode,
+    pub(super) half_length_m: f64,
     /// Rim reactions (6 rows, empty when the base has none), momentum balance (x, y) and
     /// probes, each `Re(a · z)` on the modal state.
     rim_rows: OutputRows,
@@ -362,14 +373,24 @@ impl Simulation {
                 .collect();
         }
         let mut probe_rows = Vec::new();
+        let mut probe_q = Vec::new();
         for p in &sc.output.probes {
             let row = probe_row(&base, p).map_err(|m| field(&sc, "output.probes", m))?;
             let q: Vec<f64> =
                 (0..2 * m).map(|j| if j < m { row.iter().map(|&(r, w)| w * base.phi[(r, j)]).sum() } else { 0.0 }).collect();
             probe_rows.push(foh.state_row(&q));
+            probe_q.push(q[..m].to_vec());
         }
+        let hub = if sc.hub.is_fixed() {
+            None
+        } else {
+            Some(super::hub::prepare_hub(&sc.source, &sc.hub, sc.duration_s, &base, &model, &damping, omega, &points, &statics.eta, &statics.forces_n, dt)?)
+        };
         Ok(Simulation {
             probe_labels: sc.output.probes.clone(),
+            hub,
+            record_state: false,
+            probe_q,
             scenario: sc,
             base,
             model,
@@ -416,6 +437,9 @@ impl Simulation {
     /// Step the run, keeping what was finished when a step fails: the output up to the last
     /// good step (with `cut_short_at_s` and `stopped_by` set) and the error that stopped it.
     pub fn run_partial(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> (RunOutput, Option<Error>) {
+        if let Some(hub) = &self.hub {
+            return self.run_coupled(hub, interrupt, progress);
+        }
         let start = std::time::Instant::now();
         let sc = &self.scenario;
         let nc = self.points.len();
@@ -556,6 +580,7 @@ impl Simulation {
                 newton_iterations: st.iterations,
                 fz_momentum_n: mom_iso[2],
                 fx_momentum_n: mom_iso[0],
+                hub: None,
             });
             forces.extend_from_slice(&f);
             if !self.probe_rows.is_empty() {
@@ -587,6 +612,7 @@ impl Simulation {
             newton_max: nmax,
             newton_worst_residual_n: worst,
             wall_s: start.elapsed().as_secs_f64(),
+            states: Vec::new(),
         };
         (out, failure)
     }

@@ -11,12 +11,22 @@ use std::path::Path;
 /// Header of `hub.csv`.
 pub const HUB_CSV_HEADER: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,contact_force_n,contact_length_m,points_in_contact,newton_iterations,fz_momentum_n";
 
+/// Columns `hub.csv` gains when the hub moves (`[hub]` prescribed or quarter car): the rim's
+/// displacement and velocity (e1: x forward, y up, from the static state), the sprung mass's
+/// displacement and acceleration, and the suspension force (static preload included).
+pub const HUB_MOTION_HEADER: &str = "hub_x_m,hub_y_m,hub_vx_m_per_s,hub_vy_m_per_s,sprung_y_m,sprung_acc_m_per_s2,suspension_force_n";
+
 /// Write the hub wrench CSV atomically (ISO 8855 axes, force of the tyre on the hub).
 pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputError> {
+    let moving = records.iter().any(|r| r.hub.is_some());
     crate::fsutil::atomic_write_with(path, |w| {
-        writeln!(w, "{HUB_CSV_HEADER}")?;
+        if moving {
+            writeln!(w, "{HUB_CSV_HEADER},{HUB_MOTION_HEADER}")?;
+        } else {
+            writeln!(w, "{HUB_CSV_HEADER}")?;
+        }
         for r in records {
-            writeln!(
+            write!(
                 w,
                 "{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{},{},{:.9e}",
                 r.t_s,
@@ -32,6 +42,16 @@ pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputErr
                 r.newton_iterations,
                 r.fz_momentum_n
             )?;
+            if moving {
+                let h = r.hub.unwrap_or_default();
+                writeln!(
+                    w,
+                    ",{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+                    h.x_m, h.y_m, h.vx_m_per_s, h.vy_m_per_s, h.sprung_y_m, h.sprung_acc_m_per_s2, h.suspension_force_n
+                )?;
+            } else {
+                writeln!(w)?;
+            }
         }
         Ok(())
     })
@@ -102,6 +122,28 @@ pub struct Summary {
     /// The error that stopped the run early, if one did.
     pub stopped_by: Option<String>,
     pub warnings: Vec<String>,
+    /// The hub's motion when it moves (`[hub]` prescribed or quarter car).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hub: Option<HubSummary>,
+}
+
+/// The summary of a moving hub.
+#[derive(Debug, Clone, Serialize)]
+pub struct HubSummary {
+    pub kind: String,
+    /// Sprung mass (quarter car: load_n / g − unsprung mass), kg; 0 for prescribed motion.
+    pub sprung_mass_kg: f64,
+    /// The tyre model's own mass (part of the unsprung mass), kg.
+    pub tyre_mass_kg: f64,
+    /// RMS of the sprung-mass acceleration about its mean, m/s² (ride comfort, unweighted).
+    pub sprung_acc_rms_m_per_s2: f64,
+    /// The same, frequency-weighted by ISO 2631-1 Wk (vertical, seated), m/s².
+    pub sprung_acc_rms_wk_m_per_s2: f64,
+    pub hub_y_m: Stat,
+    pub hub_x_m: Stat,
+    pub suspension_force_n: Stat,
+    /// Mean vertical hub force over the static load (1 when the mean load is kept).
+    pub mean_fz_over_static: f64,
 }
 
 /// Summarise a run.
@@ -154,6 +196,21 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         cut_short_at_s: out.cut_short_at_s,
         stopped_by: out.stopped_by.clone(),
         warnings: sim.warnings.clone(),
+        hub: sim.hub.as_ref().map(|h| {
+            let hs = |k: fn(&crate::contact::hub::HubSample) -> f64| stat(r.iter().map(move |x| x.hub.as_ref().map(k).unwrap_or(0.0)));
+            let acc: Vec<f64> = r.iter().map(|x| x.hub.map(|h| h.sprung_acc_m_per_s2).unwrap_or(0.0)).collect();
+            HubSummary {
+                kind: sc.hub.kind().into(),
+                sprung_mass_kg: h.sprung_mass_kg,
+                tyre_mass_kg: h.participation.tyre_mass_kg,
+                sprung_acc_rms_m_per_s2: hs(|h| h.sprung_acc_m_per_s2).rms_fluctuation,
+                sprung_acc_rms_wk_m_per_s2: crate::output::comfort::wk_weighted_rms(&acc, sc.sample_rate_hz),
+                hub_y_m: hs(|h| h.y_m),
+                hub_x_m: hs(|h| h.x_m),
+                suspension_force_n: hs(|h| h.suspension_force_n),
+                mean_fz_over_static: fz.mean / sim.statics.total_n,
+            }
+        }),
     }
 }
 

@@ -1,6 +1,7 @@
 //! Outputs: CSV tables, plots and MCAP logs. Every file is written atomically (temporary file, then
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
+pub mod comfort;
 pub mod hub;
 pub mod frequency_plots;
 pub mod mcap;

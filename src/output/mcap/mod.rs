@@ -13,7 +13,7 @@
 //! | [`TOPIC_WRENCH`] | ROS 2 `std_msgs/msg/Float64MultiArray` (CDR) | every step | fx, fy, fz N, mx, my, mz N·m (ISO 8855, tyre on hub) |
 //! | [`TOPIC_SUMMARY`] | same | every step | total contact force N, contact length m, points in contact, Newton iterations |
 //! | [`TOPIC_PRESSURE`] | same | every step | contact line load per point, N/m (force / point spacing), points in x order |
-//! | [`TOPIC_TF`] | `foxglove.FrameTransform` | frame rate | `road` → `hub` |
+//! | [`TOPIC_TF`] | `foxglove.FrameTransform` | frame rate | `road` → `hub` (moving with the rim when `[hub]` is not fixed), and then `hub` → `wheel` (the rim turned by the wheel angle Ω t) |
 //! | [`TOPIC_SURFACE`] | `foxglove.PointCloud` | frame rate | nodes at deformed geometry + scale·u (frame `hub`), field `u_n` (outward normal displacement, m) and an RGBA colour of it |
 //! | [`TOPIC_SCENE`] | `foxglove.SceneUpdate` | frame rate | the tyre's circumferential lines, contact-force arrows (frame `hub`), the road profile under the tyre (frame `road`) |
 //!
@@ -315,8 +315,10 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         let k = next_frame;
         next_frame += 1;
         let ts = stamp(t_ns);
-        let s_hub = sim.s0_m + sim.speed_m_per_s * r.t_s;
-        let hub = sim.statics.hub_height_m;
+        // The hub frame moves with the rim when the hub is not fixed.
+        let (dx, dy) = r.hub.map(|h| (h.x_m, h.y_m)).unwrap_or((0.0, 0.0));
+        let s_hub = sim.s0_m + sim.speed_m_per_s * r.t_s + dx;
+        let hub = sim.statics.hub_height_m + dy;
         log.proto(
             ch_tf,
             t_ns,
@@ -328,6 +330,21 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
                 rotation: e1_to_road,
             },
         )?;
+        if r.hub.is_some() {
+            // The wheel frame turns with the rim about the axle (e1 +z) by the wheel angle Ω t.
+            let q = crate::wheel::pose::wheel_in_hub(sim.omega_rad_per_s * r.t_s);
+            log.proto(
+                ch_tf,
+                t_ns,
+                &FrameTransform {
+                    timestamp: stamp(t_ns),
+                    parent_frame_id: "hub".into(),
+                    child_frame_id: "wheel".into(),
+                    translation: v3([0.0, 0.0, 0.0]),
+                    rotation: Some(Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }),
+                },
+            )?;
+        }
         // Point cloud: x, y, z, u_n as f32, then RGBA.
         let d = &disp[k * nn..(k + 1) * nn];
         let un = &u_n[k * nn..(k + 1) * nn];

@@ -1,0 +1,248 @@
+//! A run whose hub moves (`[hub] kind = "prescribed" | "quarter_car"`): the coupled tyre-and-hub
+//! system of [`crate::wheel::coupled`] prepared for the time loop — its exact discretisation
+//! ([`CoupledFoh`]), the initial state, and the output rows (hub wrench, momentum balance, hub
+//! and sprung-mass motion, suspension force).
+//!
+//! The hub wrench is the rim reaction `R η + β_R R η̇` plus, because the mass-proportional
+//! damping `α_R M` of the rim-fixed base acts on the tyre's motion relative to the rim and so
+//! reacts on the rim, `α_R Γᵀ η̇`; its check is the momentum balance of the tyre,
+//! `Σ F n − Γᵀ η̈ − m_t ä` (ä the rim's acceleration).
+//!
+//! Approximations: the road is looked up at the nominal hub position `s₀ + v t` plus a
+//! prescribed fore–aft displacement (a quarter car's bushing deflection, a fraction of a
+//! millimetre, is left out of the road coordinate); the rotating model is the one at the
+//! nominal spin Ω.
+
+use super::coupled_foh::{CoupledFoh, CoupledRows};
+use super::{ContactError, ContactPoints};
+use crate::modal_base::{Damping, ModalBase};
+use crate::rotation::RotatingModel;
+use crate::wheel::coupled::StateSpace;
+use crate::wheel::{Coupled, HubCoord, HubMotion, HubSpec, KnownInput, Participation};
+use faer::Mat;
+
+/// Output rows of a coupled run, in this order.
+pub const ROW_WRENCH: usize = 0; // 6 rows: fx fy fz mx my mz (e1, tyre on hub)
+pub const ROW_MOMENTUM: usize = 6; // 2 rows: x, y
+pub const ROW_HUB: usize = 8; // x, y, vx, vy, sprung y, sprung acceleration, suspension force (dynamic part)
+pub const N_ROWS: usize = 15;
+
+/// One sample of the hub's motion (quarter car or prescribed), e1 axes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HubSample {
+    /// Rim displacement from its static position (x forward, y up), m.
+    pub x_m: f64,
+    pub y_m: f64,
+    /// Rim velocity, m/s.
+    pub vx_m_per_s: f64,
+    pub vy_m_per_s: f64,
+    /// Sprung-mass displacement, m, and acceleration, m/s² (0 without a sprung mass).
+    pub sprung_y_m: f64,
+    pub sprung_acc_m_per_s2: f64,
+    /// Force in the suspension (spring + damper, static preload included), N, pushing the body
+    /// up (0 without a suspension).
+    pub suspension_force_n: f64,
+}
+
+/// The prepared coupled system of a run.
+#[derive(Debug, Clone)]
+pub struct HubRun {
+    pub coupled: Coupled,
+    pub foh: CoupledFoh,
+    pub motion: Option<HubMotion>,
+    pub sprung_mass_kg: f64,
+    pub participation: Participation,
+    /// Static suspension force m_s g, N.
+    pub static_suspension_n: f64,
+    /// Initial state x₀ = [η_s; 0] and inputs u₀ = [F_s; known(0)].
+    pub x0: Vec<f64>,
+    pub u0: Vec<f64>,
+    pub rows: CoupledRows,
+    pub state_space: StateSpace,
+}
+
+impl HubRun {
+    /// The known inputs at time t (gravity 1, prescribed accelerations).
+    pub fn known_at(&self, t: f64, out: &mut [f64]) {
+        for (k, kind) in self.coupled.known.iter().enumerate() {
+            out[k] = match kind {
+                KnownInput::Gravity => 1.0,
+                KnownInput::HubAccX => self.motion.as_ref().map(|m| m.x.eval(t)[2]).unwrap_or(0.0),
+                KnownInput::HubAccY => self.motion.as_ref().map(|m| m.y.eval(t)[2]).unwrap_or(0.0),
+            };
+        }
+    }
+
+    /// The prescribed rim displacement (x, y) at t, m (0 for a quarter car, whose hub is in
+    /// the state).
+    pub fn prescribed_at(&self, t: f64) -> (f64, f64) {
+        match &self.motion {
+            Some(m) => (m.x.eval(t)[0], m.y.eval(t)[0]),
+            None => (0.0, 0.0),
+        }
+    }
+
+    /// The hub sample from the evaluated output rows.
+    pub fn sample(&self, t: f64, rows: &[f64]) -> HubSample {
+        let h = &rows[ROW_HUB..ROW_HUB + 7];
+        match &self.motion {
+            Some(m) => {
+                let (x, y) = (m.x.eval(t), m.y.eval(t));
+                HubSample { x_m: x[0], y_m: y[0], vx_m_per_s: x[1], vy_m_per_s: y[1], ..HubSample::default() }
+            }
+            None => HubSample {
+                x_m: h[0],
+                y_m: h[1],
+                vx_m_per_s: h[2],
+                vy_m_per_s: h[3],
+                sprung_y_m: h[4],
+                sprung_acc_m_per_s2: h[5],
+                suspension_force_n: self.static_suspension_n + h[6],
+            },
+        }
+    }
+}
+
+/// Build the coupled system for `spec` (not `Fixed`).
+#[allow(clippy::too_many_arguments)]
+pub fn prepare_hub(
+    source: &std::path::Path,
+    spec: &HubSpec,
+    duration_s: f64,
+    base: &ModalBase,
+    model: &RotatingModel,
+    damping: &Damping,
+    omega: f64,
+    points: &ContactPoints,
+    static_eta: &[f64],
+    static_forces: &[f64],
+    dt: f64,
+) -> Result<HubRun, ContactError> {
+    let field = |f: &str, m: String| ContactError::Field { path: source.to_path_buf(), field: f.to_string(), message: m };
+    let part = Participation::of(base).map_err(|m| field("hub.kind", m))?;
+    let mats = model.matrices(omega);
+    let nc = points.len();
+    // Today's contact points load along +y.
+    let dirs = vec![[0.0, 1.0]; nc];
+    let total: f64 = static_forces.iter().sum();
+    let (coupled, motion, sprung) = match spec {
+        HubSpec::QuarterCar(q) => {
+            if q.unsprung_mass_kg <= part.tyre_mass_kg {
+                return Err(field(
+                    "hub.unsprung_mass_kg",
+                    format!("{} kg is not more than the tyre model's own mass {:.3} kg (the unsprung mass includes the tyre)", q.unsprung_mass_kg, part.tyre_mass_kg),
+                ));
+            }
+            // The sprung mass from the static contact force actually found, so that the
+            // vehicle starts in equilibrium to the Newton tolerance.
+            let ms = q.sprung_mass_kg(total).map_err(|e| field(&e.field, e.message))?;
+            (Coupled::quarter_car(&mats.K, &mats.C, &points.rows, &dirs, &part, q, ms), None, ms)
+        }
+        HubSpec::Prescribed(p) => {
+            let motion = HubMotion::new(p, duration_s).map_err(|e| field(&e.field, e.message))?;
+            (Coupled::prescribed(&mats.K, &mats.C, &points.rows, &part), Some(motion), 0.0)
+        }
+        HubSpec::Fixed => unreachable!("a fixed hub runs the rim-fixed model"),
+    };
+    let ss = coupled.state_space();
+    let foh = CoupledFoh::new(&ss, dt)?;
+    let (n_q, n_x, n_in, m) = (coupled.n_q(), 2 * coupled.n_q(), coupled.n_in(), coupled.m);
+    let mut x0 = vec![0.0; n_x];
+    x0[..m].copy_from_slice(static_eta);
+    let mut u0 = vec![0.0; n_in];
+    u0[..nc].copy_from_slice(static_forces);
+    let alpha = match damping {
+        Damping::Rayleigh { alpha_per_s, .. } => *alpha_per_s,
+        _ => 0.0,
+    };
+    let beta = match damping {
+        Damping::Rayleigh { beta_s, .. } => *beta_s,
+        _ => 0.0,
+    };
+    let mut q_rows: Vec<Vec<f64>> = vec![vec![0.0; n_x]; N_ROWS];
+    let mut d_rows: Vec<Vec<f64>> = vec![vec![0.0; n_in]; N_ROWS];
+    // Hub wrench: rim reactions R η + β R η̇ (+ α Γᵀ η̇ on the forces).
+    if let Some(r) = &base.rim_reaction {
+        for c in 0..6 {
+            for k in 0..m {
+                q_rows[ROW_WRENCH + c][k] = r[(c, k)];
+                q_rows[ROW_WRENCH + c][n_q + k] = beta * r[(c, k)];
+            }
+        }
+        for ax in 0..2 {
+            for k in 0..m {
+                q_rows[ROW_WRENCH + ax][n_q + k] += alpha * part.gamma[ax][k];
+            }
+        }
+    }
+    // Momentum balance: Σ F n − Γᵀ η̈ − m_t ä, with [η̈; ḧ] = lower rows of A x + B u.
+    let acc_idx = [coupled.index(HubCoord::HubX), coupled.index(HubCoord::HubY)];
+    let known_acc = [coupled.known_index(KnownInput::HubAccX), coupled.known_index(KnownInput::HubAccY)];
+    for ax in 0..2 {
+        let row = ROW_MOMENTUM + ax;
+        let mut w = vec![0.0; n_q];
+        for k in 0..m {
+            w[k] = part.gamma[ax][k];
+        }
+        if let Some(i) = acc_idx[ax] {
+            w[i] = part.tyre_mass_kg;
+        }
+        for j in 0..n_x {
+            q_rows[row][j] = -(0..n_q).map(|i| w[i] * ss.a[(n_q + i, j)]).sum::<f64>();
+        }
+        for j in 0..n_in {
+            d_rows[row][j] = -(0..n_q).map(|i| w[i] * ss.b[(n_q + i, j)]).sum::<f64>();
+        }
+        for (i, d) in dirs.iter().enumerate() {
+            d_rows[row][i] += d[ax];
+        }
+        if let Some(j) = known_acc[ax] {
+            d_rows[row][j] -= part.tyre_mass_kg;
+        }
+    }
+    // Hub motion (quarter car): x, y, vx, vy, sprung y and acceleration, suspension force.
+    if let (Some(ix), Some(iy), Some(is)) = (coupled.index(HubCoord::HubX), coupled.index(HubCoord::HubY), coupled.index(HubCoord::SprungY)) {
+        q_rows[ROW_HUB][ix] = 1.0;
+        q_rows[ROW_HUB + 1][iy] = 1.0;
+        q_rows[ROW_HUB + 2][n_q + ix] = 1.0;
+        q_rows[ROW_HUB + 3][n_q + iy] = 1.0;
+        q_rows[ROW_HUB + 4][is] = 1.0;
+        for j in 0..n_x {
+            q_rows[ROW_HUB + 5][j] = ss.a[(n_q + is, j)];
+        }
+        for j in 0..n_in {
+            d_rows[ROW_HUB + 5][j] = ss.b[(n_q + is, j)];
+        }
+        let (ks, cs) = (-coupled.stiffness[(iy, is)], -coupled.damping[(iy, is)]);
+        q_rows[ROW_HUB + 6][iy] = ks;
+        q_rows[ROW_HUB + 6][is] = -ks;
+        q_rows[ROW_HUB + 6][n_q + iy] = cs;
+        q_rows[ROW_HUB + 6][n_q + is] = -cs;
+    }
+    let rows = foh.output_rows(&q_rows, &d_rows);
+    let g = match spec {
+        HubSpec::QuarterCar(q) => q.gravity_m_per_s2,
+        _ => 0.0,
+    };
+    let mut run = HubRun {
+        coupled,
+        foh,
+        motion,
+        sprung_mass_kg: sprung,
+        participation: part,
+        static_suspension_n: sprung * g,
+        x0,
+        u0,
+        rows,
+        state_space: ss,
+    };
+    let mut known = vec![0.0; n_in - nc];
+    run.known_at(0.0, &mut known);
+    run.u0[nc..].copy_from_slice(&known);
+    Ok(run)
+}
+
+/// The instantaneous compliance of the contact points to their own forces, Nc × Nc.
+pub fn contact_h0(foh: &CoupledFoh, nc: usize) -> Mat<f64> {
+    Mat::from_fn(nc, nc, |i, j| foh.h0[(i, j)])
+}
