@@ -306,6 +306,7 @@ mod tests {
         assert!(scale > 1e-3, "nothing moved (max |x| = {scale})");
         assert!(worst < 1e-8 * scale, "first-order hold vs RK4: worst {worst:e} of {scale:e}");
         // The contact response's instantaneous part is the same linear map.
-        assert_eq!((foh.h0.nrows(), foh.h0.ncols()), (1, 2));
+        // Outputs: the contact point and the rim height; inputs: the force and gravity.
+        assert_eq!((foh.h0.nrows(), foh.h0.ncols()), (2, 2));
     }
 }

@@ -25,7 +25,8 @@ impl Simulation {
         let mut u_prev = hub.u0.clone();
         let mut u = u_prev.clone();
         let mut st = foh.start(&hub.x0, &u_prev);
-        let mut r = vec![0.0; nc];
+        // The contact points' responses, then the rim's height (quarter car) when it is an output.
+        let mut r = vec![0.0; foh.n_out];
         let mut g = vec![0.0; nc];
         let mut f = vec![0.0; nc];
         let mut rows = vec![0.0; hub.rows.len()];
@@ -55,17 +56,19 @@ impl Simulation {
             }
             hub.known_at(t, &mut u[nc..]);
             foh.response(&st, &mut r);
-            for i in 0..nc {
+            for i in 0..foh.n_out {
                 for j in nc..n_in {
                     r[i] += foh.h0[(i, j)] * u[j];
                 }
             }
             let (px, py) = hub.prescribed_at(t);
-            // Guard after the state update: the contact points' response (the rim's motion
-            // included) must stay finite and smaller than the tyre itself.
-            if let Some((i, v)) = r.iter().enumerate().find(|(i, v)| !((**v + py).abs() < self.points.y_m[*i].abs())) {
+            // Guard after the state update: the tyre's deformation at the contact points (their
+            // response less the rim's rigid motion, which may be large on a real road) must
+            // stay finite and smaller than the tyre itself.
+            let rim = if foh.n_out > nc { r[nc] } else { 0.0 };
+            if let Some((i, v)) = r[..nc].iter().enumerate().find(|(i, v)| !((**v - rim).abs() < self.points.y_m[*i].abs())) {
                 failure = Some(if v.is_finite() {
-                    ContactError::Diverged { t_s: t, step: n, quantity: "contact-point displacement", point: i, value: *v + py, limit: self.points.y_m[i].abs() }
+                    ContactError::Diverged { t_s: t, step: n, quantity: "contact-point deformation", point: i, value: *v - rim, limit: self.points.y_m[i].abs() }
                 } else {
                     ContactError::NonFinite { t_s: t, step: n, quantity: "contact-point displacement (coupled tyre-and-hub state)" }
                 }

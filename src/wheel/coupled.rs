@@ -120,7 +120,8 @@ pub struct RigidPair {
     pub w2: Vec<f64>,
 }
 
-/// The first-order system `ẋ = A x + B u`, contact response `Cx`, and the per-coordinate
+/// The first-order system `ẋ = A x + B u`, outputs `Cx` (the contact points' displacements,
+/// then the rim's height when it is a coordinate), and the per-coordinate
 /// balancing scale (≈ the coordinate's natural frequency, rad/s).
 #[derive(Debug, Clone)]
 pub struct StateSpace {
@@ -263,7 +264,24 @@ impl Coupled {
             (false, false) => -mc[(i - n, j - n)],
         });
         let b = Mat::from_fn(2 * n, self.n_in(), |i, j| if i < n { 0.0 } else { mb[(i - n, j)] });
-        let c = Mat::from_fn(self.n_contact, 2 * n, |i, j| if j < n { self.response[(i, j)] } else { 0.0 });
+        // Outputs: the contact points' displacements, then (when the rim is in the state) the
+        // rim's height, so that the time loop can tell the tyre's deformation from the rim's
+        // rigid motion.
+        let iy = self.index(HubCoord::HubY);
+        let n_out = self.n_contact + usize::from(iy.is_some());
+        let c = Mat::from_fn(n_out, 2 * n, |i, j| {
+            if i < self.n_contact {
+                if j < n {
+                    self.response[(i, j)]
+                } else {
+                    0.0
+                }
+            } else if Some(j) == iy {
+                1.0
+            } else {
+                0.0
+            }
+        });
         let diag: Vec<f64> = (0..n).map(|i| (k[(i, i)].abs() / self.mass[(i, i)]).sqrt()).collect();
         let wmax = diag.iter().cloned().fold(1.0, f64::max);
         let balance = diag.iter().map(|&w| w.max(1e-3 * wmax)).collect();
