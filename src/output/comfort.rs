@@ -7,7 +7,7 @@
 //! band limiting  H_h = s² / (s² + s ω₁/Q₁ + ω₁²)           f₁ = 0.4 Hz,  Q₁ = 1/√2
 //!                H_l = ω₂² / (s² + s ω₂/Q₂ + ω₂²)          f₂ = 100 Hz,  Q₂ = 1/√2
 //! a–v transition H_t = (1 + s/ω₃) / (1 + s/(Q₄ω₄) + s²/ω₄²)  f₃ = f₄ = 12.5 Hz, Q₄ = 0.63
-//! upward step    H_s = (1 + s/(Q₅ω₅) + s²/ω₅²) / (1 + s/(Q₆ω₆) + s²/ω₆²)
+//! upward step    H_s = (s² + s ω₅/Q₅ + ω₅²) / (s² + s ω₆/Q₆ + ω₆²)
 //!                                                          f₅ = 2.37 Hz, Q₅ = 0.91, f₆ = 3.35 Hz, Q₆ = 0.91
 //! ```
 //!
@@ -32,7 +32,8 @@ pub fn wk_gain(f_hz: f64) -> f64 {
     let hh = s * s / (w1 * w1) / second_order(s, 0.4, q1);
     let hl = c64::new(1.0, 0.0) / second_order(s, 100.0, q1);
     let ht = (c64::new(1.0, 0.0) + s / w3) / second_order(s, 12.5, 0.63);
-    let hs = second_order(s, 2.37, 0.91) / second_order(s, 3.35, 0.91);
+    // (s² + s ω₅/Q₅ + ω₅²) / (s² + s ω₆/Q₆ + ω₆²): gain (f₅/f₆)² ≈ 0.5 below the step, 1 above.
+    let hs = second_order(s, 2.37, 0.91) / second_order(s, 3.35, 0.91) * (2.37f64 / 3.35).powi(2);
     (hh * hl * ht * hs).norm()
 }
 
