@@ -290,7 +290,8 @@ fn bad_scenarios_are_refused_before_any_computing() {
         (vec!["simulate", "--set", "duration_s=100"], vec!["road", "covers"]),
         (vec!["simulate", "--set", "sample_rate_hz=2000"], vec!["sample_rate_hz", "too coarse"]),
         (vec!["simulate", "--set", "contact.stifness_n_per_m=1"], vec!["stifness_n_per_m"]),
-        (vec!["simulate", "--set", "speed_kmh=250"], vec!["speed_kmh", "critical", "allow_supercritical"]),
+        // Above the prestressed ring's first critical speed (342 km/h).
+        (vec!["simulate", "--set", "speed_kmh=400"], vec!["speed_kmh", "critical", "allow_supercritical"]),
         (vec!["simulate", "--set", "solver=magic"], vec!["magic"]),
         (vec!["simulate", "typo.toml"], vec!["typo.toml", "laod_n"]),
         (vec!["simulate", "missing.toml"], vec!["missing.toml"]),

@@ -73,7 +73,7 @@ fn uninflated_fine() -> &'static Fixture {
 }
 
 /// The inflated torus pressed 10 mm onto a flat ground, 12 modes.
-fn loaded() -> &'static Fixture {
+pub(crate) fn loaded() -> &'static Fixture {
     static F: OnceLock<Fixture> = OnceLock::new();
     F.get_or_init(|| job("loaded", &["--n-circ", "24", "--n-section", "16", "--modes", "12", "--deflection-mm", "10"]))
 }

@@ -156,7 +156,9 @@ fn peak_rms(r: &[HubRecord]) -> (f64, f64) {
     (peak, rms)
 }
 
-const CLEAT: &str = "damping = { kind = \"none\" }\nspeed_kmh = 20.0\nload_n = 2000.0\nduration_s = 0.12\nsample_rate_hz = 10000.0\nroad_start_m = 1.0\n\
+// The rim-reaction hub force (`hub_force = "rim"`; 3D bases default to the momentum balance),
+// which these tests compare with the momentum balance.
+const CLEAT: &str = "hub_force = \"rim\"\ndamping = { kind = \"none\" }\nspeed_kmh = 20.0\nload_n = 2000.0\nduration_s = 0.12\nsample_rate_hz = 10000.0\nroad_start_m = 1.0\n\
     road = { spacing_m = 0.005, width_m = 0.4, lateral_spacing_m = 0.01, section = [{ kind = \"flat\", length_m = 1.3 }, { kind = \"cleat\", height_m = 0.005, length_m = 0.05, z_range_m = [-0.2, 0.0] }, { kind = \"flat\", length_m = 2.0 }] }";
 const CLEAT_CONTACT: &str = "window_deg = 30.0\nstiffness_n_per_m = 5.0e6\nfootprint_half_width_m = 0.01";
 

@@ -10,3 +10,5 @@ mod fe;
 mod robustness;
 mod residual;
 mod fe_patch;
+mod spinning;
+mod hub_force;

@@ -25,6 +25,10 @@ pub struct CampbellArgs {
     /// Override the model's damping: none, modal:ZETA or rayleigh:ALPHA_PER_S[,BETA_S].
     #[arg(long)]
     pub damping: Option<String>,
+    /// Leave out the centrifugal prestress (hoop tension and its geometric stiffness; on by
+    /// default for the built-in FE rings).
+    #[arg(long)]
+    pub no_prestress: bool,
     /// CSV output (one row per eigenvalue and speed).
     #[arg(short = 'o', long, default_value = "campbell.csv")]
     pub output: PathBuf,
@@ -51,7 +55,7 @@ pub fn run(a: CampbellArgs) -> Result<(), Error> {
     let damping = a.damping.as_deref().map(Damping::parse_cli).transpose().map_err(Error::Usage)?;
     let base = resolve_model(&a.model)?;
     let damping = damping.unwrap_or_else(|| base.damping.clone());
-    let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?;
+    let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?.with_prestress(!a.no_prestress);
     let diagram = campbell(&base, &model, &speeds)?;
     write_csv(&a.output, &table(&diagram))?;
     if let Some(p) = &plot {

@@ -228,8 +228,8 @@ fn print_summary(s: &Summary, dir: &Path) {
     }
     println!("peak contact force {:.2} N, mean contact length {:.4} m", s.peak_contact_force_n, s.mean_contact_length_m);
     println!(
-        "rolling resistance: moment {:.4} N·m, force {:.4} N, coefficient {:.5}",
-        s.rolling_resistance_moment_nm, s.rolling_resistance_force_n, s.rolling_resistance_coefficient
+        "rolling resistance: moment {:.4} N·m, force {:.4} N, coefficient {:.5} ({})",
+        s.rolling_resistance_moment_nm, s.rolling_resistance_force_n, s.rolling_resistance_coefficient, s.rolling_resistance_origin
     );
     println!(
         "Newton: {:.2} iterations per step (max {}), worst residual {:.2e} N; momentum check {:.2e}",

@@ -20,8 +20,13 @@
 //!    discrete Green's functions ([`crate::frequency::GreenFunctions`]), the history convolved
 //!    by partitioned overlap-save ([`history`]); the forces then drive the same modal state
 //!    for the full response.
-//! 5. **Hub wrench**: the rim (foundation) reactions `R η` (+ `β_R R η̇`), and as a check the
-//!    momentum balance `Σ F − Γᵀη̈ − α_R Γᵀη̇` (force of the tyre on the hub), DESIGN.md §8.
+//! 5. **Hub wrench**: the rim (foundation) reactions `R η + Ω² R_G1 η + (β_R R + α_R Γ)(η̇ + Ω P_d η)`
+//!    (stiffness, centrifugal prestress, and the rim's share of the material damping on the
+//!    body-frame rate: `β_R K` in the foundation, `α_R M` as dashpots to the rim), and the
+//!    momentum balance `Σ F − Γᵀη̈` (force of the tyre on the hub; all damping is internal),
+//!    DESIGN.md §8. `hub_force = "auto"` takes the rim reactions on the rings and the momentum
+//!    balance on 3D bases, where it is exact at rest for any truncation and needs no K (the
+//!    rim reactions of a truncated base miss the truncated modes' static part).
 
 pub mod foh;
 pub mod history;

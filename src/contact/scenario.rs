@@ -19,8 +19,16 @@ tyre = "ring-fe-foundation"
 # Eulerian derivative: "inertial" (default, Coriolis and centrifugal terms kept) or "paper".
 formulation = "inertial"
 # Damping override (omit to use the model's own): { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 },
-# { kind = "modal", ratio = 0.02 } or { kind = "none" }.
+# { kind = "modal", ratio = 0.02 } or { kind = "none" }. Damping is material damping: it acts
+# on the body-frame (co-rotating) rate, and α M as dashpots from the tyre to the rim.
 # damping = { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 }
+# Centrifugal prestress of the spinning tyre (built-in FE rings: hoop tension, its geometric
+# stiffness in K(Ω), and the radius growth at the contact points). true by default.
+centrifugal_prestress = true
+# Hub force: "auto" (rim reactions on rings, momentum balance on 3D bases), "rim" (R η and the
+# rim's share of the damping) or "momentum" (Σ contact forces − Γᵀη̈: exact at rest for any
+# truncation). Moments are the rim reactions' in every case.
+hub_force = "auto"
 
 # Forward speed, km/h (Ω = −v/r).
 speed_kmh = 60.0
@@ -111,6 +119,19 @@ pub enum RoadRef {
 #[serde(transparent)]
 pub struct RoadSpecToml(pub toml::Table);
 
+/// How the hub force is obtained (DESIGN.md §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HubForce {
+    /// Rim reactions on bases without lateral DOFs (the rings), momentum balance on 3D bases.
+    #[default]
+    Auto,
+    /// The rim reactions `R η` plus the rim's share of the damping forces.
+    Rim,
+    /// The momentum balance `Σ F − Γᵀη̈` of the whole tyre.
+    Momentum,
+}
+
 /// Footprint sampling mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -162,6 +183,10 @@ fn one() -> f64 {
     1.0
 }
 
+fn yes() -> bool {
+    true
+}
+
 /// `output.mcap`: off, on (`run.mcap`), or a file name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -211,6 +236,12 @@ pub struct Scenario {
     pub solver: SolverPath,
     #[serde(default)]
     pub allow_supercritical: bool,
+    /// Centrifugal prestress on (the default) or off.
+    #[serde(default = "yes")]
+    pub centrifugal_prestress: bool,
+    /// Hub force method.
+    #[serde(default)]
+    pub hub_force: HubForce,
     pub contact: ContactParams,
     pub output: OutputParams,
     /// Directory that relative paths are resolved against (not a TOML field).

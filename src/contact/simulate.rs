@@ -6,7 +6,7 @@ use super::foh::{FohModal, OutputRows};
 use super::history::{DirectHistory, History, PartitionedHistory};
 use super::newton::Newton;
 use super::preload::{solve_static, StaticState, Target};
-use super::scenario::{Footprint, RoadRef, Scenario, SolverPath};
+use super::scenario::{Footprint, HubForce, RoadRef, Scenario, SolverPath};
 use super::{ContactError, ContactPoints, PenaltyLaw};
 use crate::modal_base::{load_model, Damping, DofKind, ModalBase};
 use crate::road::{compose_road, load_road, FootprintMode, Road};
@@ -20,7 +20,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HubRecord {
     pub t_s: f64,
-    /// [fx, fy, fz] N and [mx, my, mz] N·m, from the rim reactions.
+    /// [fx, fy, fz] N and [mx, my, mz] N·m: forces from the rim reactions or the momentum
+    /// balance (`hub_force`), moments from the rim reactions.
     pub wrench: [f64; 6],
     /// Total normal contact force, N (≥ 0).
     pub contact_force_n: f64,
@@ -95,7 +96,9 @@ pub struct Simulation {
     rim_rows: OutputRows,
     mom_rows: OutputRows,
     /// The contact forces' direct part of the momentum balance, per axis and point.
-    mom_force: [Vec<f64>; 2],
+    mom_force: [Vec<f64>; 3],
+    /// The hub force comes from the momentum balance (`hub_force`), not the rim reactions.
+    use_momentum: bool,
     probe_rows: OutputRows,
 }
 
@@ -179,19 +182,45 @@ impl Simulation {
                 format!("'{}' has a rigid-body mode (mode {k}, {:.3e} Hz): the tyre has no static support; use a model on a foundation (e.g. ring-fe-foundation)", base.name, rad_per_s_to_hz(base.omega_rad_per_s[k])),
             ));
         }
+        if let Some(g) = &base.fe_ground {
+            // Issue 16 item 1: rolling a loaded base from its FE contact state (FE force plus
+            // the penalty increment about the FE ground) is not built yet; starting it from zero
+            // contact force at the flattened geometry would load it twice.
+            let asked = match (sc.load_n, sc.hub_height_m) {
+                (Some(l), _) => format!("load_n = {l} N"),
+                (None, Some(h)) => format!("hub_height_m = {h} m"),
+                _ => String::new(),
+            };
+            return Err(field(
+                &sc,
+                "tyre",
+                format!(
+                    "'{}' is a loaded base: its static state already carries the FE ground force {:.1} N (ground at y = {:.4} m), and {asked} would load it a second time; starting from the FE contact state is not supported yet: import the base without the ground step (fe torus without --deflection-mm) and give load_n",
+                    base.name, g.force_n[1], g.ground_y_m
+                ),
+            ));
+        }
         let damping = sc.damping.clone().unwrap_or_else(|| base.damping.clone());
-        let model = RotatingModel::new(&base, sc.formulation, &damping, DerivativeMethod::Auto)?;
+        let model = RotatingModel::new(&base, sc.formulation, &damping, DerivativeMethod::Auto)?.with_prestress(sc.centrifugal_prestress);
         let road = match &sc.road {
             RoadRef::Path(p) => load_road(&sc.resolve(p))?,
             RoadRef::Inline(_) => compose_road(&sc.inline_road().unwrap()?)?,
         };
-        let points = match sc.contact.patch {
+        let mut points = match sc.contact.patch {
             Some([nc, nl]) => ContactPoints::patch(&base, nc, nl)?,
             None => ContactPoints::window(&base, sc.contact.window_deg.to_radians())?,
         };
         let law = PenaltyLaw { stiffness: sc.contact.stiffness_n_per_m, exponent: sc.contact.exponent };
         let v = kmh_to_m_per_s(sc.speed_kmh);
         let omega = spin_rad_per_s(v, base.rolling_radius_m);
+        // The spinning state has grown by Ω² growth (centrifugal prestress): the contact points
+        // sit that much lower (the rolling radius used for Ω stays the base's).
+        let prestress = base.prestress.as_ref().filter(|_| sc.centrifugal_prestress);
+        if let Some(p) = prestress {
+            for (y, &(row, w)) in points.y_m.iter_mut().zip(&points.dofs) {
+                *y += omega * omega * p.growth[row] * w;
+            }
+        }
         let dt = 1.0 / sc.sample_rate_hz;
         let n_steps = (sc.duration_s * sc.sample_rate_hz).round() as usize;
         let mut warnings = Vec::new();
@@ -322,12 +351,34 @@ impl Simulation {
             _ => (0.0, 0.0),
         };
         if matches!(damping, Damping::Modal { .. }) {
-            warnings.push("modal damping: the momentum-balance check ignores damping forces".into());
+            warnings.push("modal damping: the rim reactions leave out the damping forces".into());
         }
+        // Γ = ΦᵀMT for the six rigid-body fields (momentum balance, and the mass-proportional
+        // dashpots' share of the rim reactions).
+        let gamma6 = base.rigid_body_participation();
+        let three_d = base.dofs.iter().any(|d| d.kind == DofKind::Uz);
+        let use_momentum = match sc.hub_force {
+            HubForce::Momentum => true,
+            HubForce::Rim => false,
+            HubForce::Auto => three_d,
+        };
+        let pd = &model.ops.P_d;
         let rim_rows: Vec<Vec<c64>> = match &base.rim_reaction {
             Some(r) => (0..6)
                 .map(|row| {
-                    let q: Vec<f64> = (0..2 * m).map(|j| if j < m { r[(row, j)] } else { beta * r[(row, j - m)] }).collect();
+                    // Damping: C = αM + βK on the body-frame rate Φ(η̇ + Ω P_d η); its rim share
+                    // is (β R + α Γ) (η̇ + Ω P_d η). Prestress: Ω² R_G1 η.
+                    let rd: Vec<f64> = (0..m).map(|l| beta * r[(row, l)] + alpha * gamma6[(row, l)]).collect();
+                    let q: Vec<f64> = (0..2 * m)
+                        .map(|j| {
+                            if j < m {
+                                let geo = prestress.map_or(0.0, |p| omega * omega * p.rim_kg1[(row, j)]);
+                                r[(row, j)] + geo + omega * (0..m).map(|l| rd[l] * pd[(l, j)]).sum::<f64>()
+                            } else {
+                                rd[j - m]
+                            }
+                        })
+                        .collect();
                     foh.state_row(&q)
                 })
                 .collect(),
@@ -336,20 +387,22 @@ impl Simulation {
                 Vec::new()
             }
         };
+        if use_momentum && !rim_rows.is_empty() {
+            warnings.push("hub force from the momentum balance (hub_force); the moments are the rim reactions'".into());
+        }
         let mats = model.matrices(omega);
-        let mut mom_rows: [Vec<c64>; 2] = [Vec::new(), Vec::new()];
-        let mut mom_force: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
-        for (ax, kind) in [DofKind::Ux, DofKind::Uy].into_iter().enumerate() {
-            let t: Vec<f64> = base.dofs.iter().map(|d| if d.kind == kind { 1.0 } else { 0.0 }).collect();
-            let mt = base.mass.mul_vec(&t);
-            let gamma: Vec<f64> = (0..m).map(|k| (0..base.n_dofs()).map(|i| base.phi[(i, k)] * mt[i]).sum()).collect();
+        let mut mom_rows: [Vec<c64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        let mut mom_force: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for ax in 0..3 {
+            // Force of the tyre on the hub: Σ F − Γᵀη̈, η̈ = Φ_cᵀF − C η̇ − K η (all damping is
+            // internal: material, or dashpots to the rim).
+            let gamma: Vec<f64> = (0..m).map(|k| gamma6[(ax, k)]).collect();
             let q: Vec<f64> = (0..2 * m)
                 .map(|j| {
                     if j < m {
                         (0..m).map(|i| gamma[i] * mats.K[(i, j)]).sum()
                     } else {
-                        let jj = j - m;
-                        (0..m).map(|i| gamma[i] * mats.C[(i, jj)]).sum::<f64>() - alpha * gamma[jj]
+                        (0..m).map(|i| gamma[i] * mats.C[(i, j - m)]).sum::<f64>()
                     }
                 })
                 .collect();
@@ -393,6 +446,7 @@ impl Simulation {
             rim_rows: foh.output_rows(&rim_rows),
             mom_rows: foh.output_rows(&mom_rows),
             mom_force,
+            use_momentum,
             probe_rows: foh.output_rows(&probe_rows),
             foh,
         })
@@ -431,7 +485,7 @@ impl Simulation {
         let mut forces = Vec::with_capacity(self.n_steps * nc);
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
         let mut probe_buf = vec![0.0; self.probe_rows.len()];
-        let (mut rim, mut mom) = ([0.0; 6], [0.0; 2]);
+        let (mut rim, mut mom) = ([0.0; 6], [0.0; 3]);
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
         let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
         let (mut ntot, mut nmax, mut worst) = (0usize, 0usize, 0.0f64);
@@ -512,12 +566,11 @@ impl Simulation {
             let mut w = [0.0; 6];
             let total: f64 = f.iter().sum();
             self.mom_rows.eval(&y, &f, &mut mom);
-            for ax in 0..2 {
+            for ax in 0..3 {
                 mom[ax] += f.iter().zip(&self.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
             }
             if self.rim_rows.is_empty() {
-                w[0] = mom[0];
-                w[1] = mom[1];
+                w[..3].copy_from_slice(&mom);
             } else {
                 self.rim_rows.eval(&y, &f, &mut rim);
                 if let Some(per_n) = rim_res {
@@ -528,6 +581,9 @@ impl Simulation {
                     }
                 }
                 w = rim;
+                if self.use_momentum {
+                    w[..3].copy_from_slice(&mom);
+                }
             }
             let fi = e1_to_iso8855([w[0], w[1], w[2]]);
             let mi = e1_to_iso8855([w[3], w[4], w[5]]);
@@ -546,7 +602,7 @@ impl Simulation {
                 }
             }
             let length = if active > 0 { self.points.x_m[last] - self.points.x_m[first] + self.points.spacing_m } else { 0.0 };
-            let mom_iso = e1_to_iso8855([mom[0], mom[1], 0.0]);
+            let mom_iso = e1_to_iso8855([mom[0], mom[1], mom[2]]);
             records.push(HubRecord {
                 t_s: t,
                 wrench,

@@ -15,6 +15,8 @@
 //! | `line_nodes`, `line_theta_rad` | i8, f8 | node indices and material angles along each line |
 //! | `contact_node`, `contact_normal` | i8 (c,), f8 (c, 3) | contact candidates and outward normals |
 //! | `rim_reaction` | f8 (6, m) | force (N) and moment (N·m) on the rim per unit modal coordinate (optional) |
+//! | `prestress_kg1`, `prestress_rim`, `prestress_growth`, `prestress_hoop` | f8 (m, m), (6, m), (ndof,), (2,) | centrifugal prestress per Ω²: modal geometric stiffness, its rim reactions, the steady displacement (m·s²), and [hoop tension N·s², hoop share c] (optional, together) |
+//! | `fe_ground` | f8 (4,) | a loaded base's FE ground contact: [fx, fy, fz] of the ground on the tyre (N) and the ground's height y (m) (optional) |
 
 use super::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
 use super::{CircLine, ContactCandidate, CsrMatrix, Damping, Dof, DofKind, ModalBase, ModalBaseError};
@@ -90,6 +92,15 @@ pub fn to_bytes(base: &ModalBase) -> Vec<u8> {
     m.push(("contact_normal".into(), points_member(&normals)));
     if let Some(r) = &base.rim_reaction {
         m.push(("rim_reaction".into(), mat_member(r)));
+    }
+    if let Some(p) = &base.prestress {
+        m.push(("prestress_kg1".into(), mat_member(&p.kg1)));
+        m.push(("prestress_rim".into(), mat_member(&p.rim_kg1)));
+        m.push(("prestress_growth".into(), Member::Array(NpyArray::f64(vec![p.growth.len()], p.growth.clone()))));
+        m.push(("prestress_hoop".into(), Member::Array(NpyArray::f64(vec![2], vec![p.hoop_tension_per_rad2, p.hoop_share]))));
+    }
+    if let Some(g) = &base.fe_ground {
+        m.push(("fe_ground".into(), Member::Array(NpyArray::f64(vec![4], vec![g.force_n[0], g.force_n[1], g.force_n[2], g.ground_y_m]))));
     }
     to_npz_bytes(&m)
 }
@@ -231,6 +242,30 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<ModalBase, ModalBaseError
     } else {
         None
     };
+    let prestress = if r.array("prestress_kg1", true)?.is_some() {
+        let (_, kg) = r.f64s("prestress_kg1", &[Some(m), Some(m)])?;
+        let (_, rim) = r.f64s("prestress_rim", &[Some(6), Some(m)])?;
+        let (_, growth) = r.f64s("prestress_growth", &[Some(nd)])?;
+        let (_, hoop) = r.f64s("prestress_hoop", &[Some(2)])?;
+        Some(super::SpinPrestress {
+            kg1: Mat::from_fn(m, m, |i, j| kg[i * m + j]),
+            rim_kg1: Mat::from_fn(6, m, |i, j| rim[i * m + j]),
+            growth,
+            hoop_tension_per_rad2: hoop[0],
+            hoop_share: hoop[1],
+        })
+    } else {
+        None
+    };
+    let fe_ground = if r.array("fe_ground", true)?.is_some() {
+        let (_, g) = r.f64s("fe_ground", &[Some(4)])?;
+        if g.iter().any(|v| !v.is_finite()) {
+            return Err(r.err("fe_ground holds non-finite values".into()));
+        }
+        Some(super::FeGround { force_n: [g[0], g[1], g[2]], ground_y_m: g[3] })
+    } else {
+        None
+    };
     let base = ModalBase {
         name: header.name,
         description: header.description,
@@ -246,6 +281,8 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<ModalBase, ModalBaseError
         rim_reaction,
         rolling_radius_m: header.rolling_radius_m,
         damping: header.damping,
+        prestress,
+        fe_ground,
     };
     base.validate(1e-6).map_err(|e| match e {
         ModalBaseError::Invalid { message, .. } => r.err(message),

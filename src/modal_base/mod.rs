@@ -200,6 +200,37 @@ impl Damping {
     }
 }
 
+/// Centrifugal prestress of the steadily spinning tyre, per Ω² (DESIGN.md §4): the spinning
+/// state is the static state plus `Ω² growth`, carrying the hoop tension `Ω² N₁`; its geometric
+/// stiffness `Ω² K_G1` is part of K(Ω). Built-in FE rings compute it; other bases carry none
+/// (for CalculiX its source would be a static step with a centrifugal load: not built yet).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpinPrestress {
+    /// `Φᵀ K_G1 Φ`, m × m, s²·(1/s²) = 1 per (rad/s)²: the modal geometric stiffness per Ω².
+    pub kg1: Mat<f64>,
+    /// Rim reactions of the geometric stiffness per Ω² (6 × m, as [`ModalBase::rim_reaction`]):
+    /// the pre-tensioned foundation springs' share of `K_G1 Φ`.
+    pub rim_kg1: Mat<f64>,
+    /// Steady displacement of every DOF per Ω², m·s² (the radius growth).
+    pub growth: Vec<f64>,
+    /// Hoop tension per Ω², N·s².
+    pub hoop_tension_per_rad2: f64,
+    /// Share c of the centrifugal load carried by the hoop, `(EA/a²)/(EA/a² + k_r)`.
+    pub hoop_share: f64,
+}
+
+/// The FE ground contact of a loaded base (a CalculiX run with the ground step): the tyre's
+/// static state already carries this force, so rolling it from zero contact force at that
+/// geometry would load it twice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeGround {
+    /// Total force of the ground on the tyre, e1, N.
+    pub force_n: [f64; 3],
+    /// Height of the ground's top in e1, m (the lowest deformed contact node: within ccx's
+    /// penalty overclosure of it).
+    pub ground_y_m: f64,
+}
+
 /// The modal base of the deformed, non-rotating tyre.
 #[derive(Debug, Clone)]
 pub struct ModalBase {
@@ -232,6 +263,10 @@ pub struct ModalBase {
     pub rolling_radius_m: f64,
     /// Default damping that comes with the model.
     pub damping: Damping,
+    /// Centrifugal prestress per Ω², where the source computes it (built-in FE rings).
+    pub prestress: Option<SpinPrestress>,
+    /// The FE ground contact, for a base imported from a run with ground contact.
+    pub fe_ground: Option<FeGround>,
 }
 
 impl ModalBase {
@@ -250,6 +285,10 @@ impl ModalBase {
         self.phi = self.phi.subcols(0, m).to_owned();
         if let Some(r) = &self.rim_reaction {
             self.rim_reaction = Some(r.subcols(0, m).to_owned());
+        }
+        if let Some(p) = &mut self.prestress {
+            p.kg1 = p.kg1.submatrix(0, 0, m, m).to_owned();
+            p.rim_kg1 = p.rim_kg1.subcols(0, m).to_owned();
         }
     }
 
@@ -326,6 +365,23 @@ impl ModalBase {
             if c.node >= self.nodes.len() {
                 return Err(bad(format!("contact candidate on node {} out of range", c.node)));
             }
+            if c.normal.iter().any(|v| !v.is_finite()) {
+                return Err(bad(format!("contact candidate on node {}: non-finite normal {:?}", c.node, c.normal)));
+            }
+        }
+        if let Some(p) = &self.prestress {
+            let ok = p.kg1.nrows() == m && p.kg1.ncols() == m && p.rim_kg1.nrows() == 6 && p.rim_kg1.ncols() == m && p.growth.len() == ndof;
+            if !ok {
+                return Err(bad(format!("prestress arrays do not match {m} modes and {ndof} DOFs")));
+            }
+            let finite = (0..m).all(|i| (0..m).all(|j| p.kg1[(i, j)].is_finite()))
+                && (0..6).all(|i| (0..m).all(|j| p.rim_kg1[(i, j)].is_finite()))
+                && p.growth.iter().all(|g| g.is_finite())
+                && p.hoop_tension_per_rad2.is_finite()
+                && p.hoop_share.is_finite();
+            if !finite {
+                return Err(bad("prestress arrays hold non-finite values".into()));
+            }
         }
         if let Some(r) = &self.rim_reaction {
             if r.nrows() != 6 || r.ncols() != m {
@@ -371,6 +427,44 @@ impl ModalBase {
             }
         }
         worst
+    }
+
+    /// The six rigid-body fields of the tyre about the hub centre, as DOF vectors: translations
+    /// along x, y, z, and rotations about x, y, z (`e × r` on the displacement DOFs, `e` on the
+    /// rotation DOFs, r the deformed node position). Scalar radial DOFs take no part.
+    pub fn rigid_body_fields(&self) -> [Vec<f64>; 6] {
+        let mut t: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; self.n_dofs()]);
+        for (row, d) in self.dofs.iter().enumerate() {
+            let r = self.nodes[d.node];
+            // e_a × r for a = x, y, z.
+            let cross = [[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]];
+            match d.kind {
+                DofKind::Ux | DofKind::Uy | DofKind::Uz => {
+                    let c = d.kind.code() as usize;
+                    t[c][row] = 1.0;
+                    for a in 0..3 {
+                        t[3 + a][row] = cross[a][c];
+                    }
+                }
+                DofKind::Rx | DofKind::Ry | DofKind::Rz => t[3 + d.kind.code() as usize - 3][row] = 1.0,
+                DofKind::Radial => {}
+            }
+        }
+        t
+    }
+
+    /// Modal participation of the rigid-body fields, `Γ = Φᵀ M T` as 6 × m (rows as
+    /// [`ModalBase::rigid_body_fields`]).
+    pub fn rigid_body_participation(&self) -> Mat<f64> {
+        let m = self.n_modes();
+        let mut g = Mat::<f64>::zeros(6, m);
+        for (a, t) in self.rigid_body_fields().iter().enumerate() {
+            let mt = self.mass.mul_vec(t);
+            for k in 0..m {
+                g[(a, k)] = (0..self.n_dofs()).map(|i| self.phi[(i, k)] * mt[i]).sum();
+            }
+        }
+        g
     }
 
     /// Total mass from the mass matrix and the rigid translation along `axis` (0 = x, 1 = y):

@@ -159,5 +159,7 @@ pub fn build(name: &str, p: &RingAnalyticParams, damping: Damping) -> Result<Mod
         rim_reaction,
         rolling_radius_m: a,
         damping,
+        prestress: None,
+        fe_ground: None,
     })
 }

@@ -14,6 +14,18 @@
 //! rigid hub with a radial and a tangential spring of `k_r ℓ_i` and `k_t ℓ_i`, `ℓ_i` the node's
 //! tributary arc length; `k_r`, `k_t` are stiffness per unit circumference (N/m²).
 //! The modes come from the generalised symmetric eigenproblem `K φ = ω² M φ`.
+//!
+//! **Centrifugal prestress** ([`geometric_stiffness_per_rad2`]). Spinning at Ω, the ring grows
+//! radially by `w = Ω² w₁`, `w₁ = ρAa / (EA/a² + k_r)` (radial equilibrium
+//! `N/a + k_r w = ρAΩ²a` with the hoop tension `N = EA w/a`), so the hoop carries the share
+//! `c = (EA/a²)/(EA/a² + k_r)` of the centrifugal load, `N = c ρA Ω² a²`, and the radial
+//! springs the rest, tension `k_r w` per unit length. Their geometric stiffness `Ω² K_G1`:
+//! the consistent beam-column matrix `N/(30L) [36 3L −36 3L; 3L 4L² −3L −L²; −36 −3L 36 −3L;
+//! 3L −L² −3L 4L²]` on each element's transverse DOFs, and the pre-tensioned radial springs,
+//! anchored at the hub centre, `(k_r w ℓ_i / a) e_t e_tᵀ` per node. With both, a rigid rotation
+//! of the spinning ring stays neutral (`(S₂ + K_G1)` vanishes on it: its centrifugal force is
+//! balanced by the rotated tensions), and a free ring (c = 1) gets the string-like stiffening
+//! that removes its critical speed.
 
 use super::{CircLine, ContactCandidate, CsrMatrix, Damping, Dof, DofKind, ModalBase, ModalBaseError};
 use crate::units::TWO_PI;
@@ -94,6 +106,27 @@ impl RingFeParams {
         base * n * (n * n - 1.0) / (n * n + 1.0).sqrt()
     }
 
+    /// EA/a², N/m²: the hoop's radial stiffness per unit circumference.
+    fn hoop_radial_stiffness(&self) -> f64 {
+        self.youngs_modulus_pa * self.area_m2() / self.radius_m.powi(2)
+    }
+
+    /// Share c of the centrifugal load carried by the hoop: `(EA/a²)/(EA/a² + k_r)`.
+    pub fn hoop_share(&self) -> f64 {
+        let h = self.hoop_radial_stiffness();
+        h / (h + self.foundation_radial_n_per_m2)
+    }
+
+    /// Radius growth per Ω², m·s²: `w₁ = ρAa/(EA/a² + k_r)`.
+    pub fn radius_growth_per_rad2(&self) -> f64 {
+        self.density_kg_per_m3 * self.area_m2() * self.radius_m / (self.hoop_radial_stiffness() + self.foundation_radial_n_per_m2)
+    }
+
+    /// Hoop tension per Ω², N·s²: `N₁ = EA w₁/a = c ρA a²`.
+    pub fn hoop_tension_per_rad2(&self) -> f64 {
+        self.youngs_modulus_pa * self.area_m2() * self.radius_growth_per_rad2() / self.radius_m
+    }
+
     /// Check each field; `field` names are the TOML keys.
     pub fn check(&self) -> Result<(), (String, String)> {
         let pos = |name: &str, v: f64| {
@@ -160,6 +193,92 @@ pub struct RingMatrices {
     pub foundation: Vec<[[f64; 2]; 2]>,
 }
 
+/// Add `Tᵀ A_l T` of one element (local DOFs `[a1, t1, r1, a2, t2, r2]`, chord direction
+/// (c, s): `a = c u_x + s u_y`, `t = −s u_x + c u_y`, `r = θ_z`) into the global rows `g`.
+fn scatter(global: &mut Mat<f64>, al: &[[f64; 6]; 6], c: f64, s: f64, g: [usize; 6]) {
+    let mut t = [[0.0f64; 6]; 6];
+    for b in 0..2 {
+        let o = 3 * b;
+        t[o][o] = c;
+        t[o][o + 1] = s;
+        t[o + 1][o] = -s;
+        t[o + 1][o + 1] = c;
+        t[o + 2][o + 2] = 1.0;
+    }
+    for r in 0..6 {
+        for q in 0..6 {
+            let mut acc = 0.0;
+            for x in 0..6 {
+                if t[x][r] == 0.0 {
+                    continue;
+                }
+                for y in 0..6 {
+                    acc += t[x][r] * al[x][y] * t[y][q];
+                }
+            }
+            global[(g[r], g[q])] += acc;
+        }
+    }
+}
+
+/// Tributary arc length of each node, m.
+fn tributary_lengths(p: &RingFeParams, theta: &[f64]) -> Vec<f64> {
+    let n = theta.len();
+    (0..n)
+        .map(|i| {
+            let dprev = (theta[i] - theta[(i + n - 1) % n]).rem_euclid(TWO_PI);
+            let dnext = (theta[(i + 1) % n] - theta[i]).rem_euclid(TWO_PI);
+            p.radius_m * 0.5 * (dprev + dnext)
+        })
+        .collect()
+}
+
+/// The geometric stiffness of the steady spinning state per Ω² (dense 3n × 3n, N/m per
+/// (rad/s)²), and its foundation part alone (the pre-tensioned radial springs, whose forces
+/// reach the hub).
+pub fn geometric_stiffness_per_rad2(p: &RingFeParams) -> (Mat<f64>, Mat<f64>) {
+    let n = p.elements;
+    let theta = p.node_angles();
+    let a = p.radius_m;
+    let pos: Vec<[f64; 2]> = theta.iter().map(|t| [a * t.cos(), a * t.sin()]).collect();
+    let tension = p.hoop_tension_per_rad2();
+    let mut kg = Mat::<f64>::zeros(3 * n, 3 * n);
+    for el in 0..n {
+        let (i, j) = (el, (el + 1) % n);
+        let dx = pos[j][0] - pos[i][0];
+        let dy = pos[j][1] - pos[i][1];
+        let l = (dx * dx + dy * dy).sqrt();
+        let kb = [
+            [36.0, 3.0 * l, -36.0, 3.0 * l],
+            [3.0 * l, 4.0 * l * l, -3.0 * l, -l * l],
+            [-36.0, -3.0 * l, 36.0, -3.0 * l],
+            [3.0 * l, -l * l, -3.0 * l, 4.0 * l * l],
+        ];
+        let mut kl = [[0.0f64; 6]; 6];
+        let bidx = [1, 2, 4, 5];
+        for r in 0..4 {
+            for q in 0..4 {
+                kl[bidx[r]][bidx[q]] = tension / (30.0 * l) * kb[r][q];
+            }
+        }
+        scatter(&mut kg, &kl, dx / l, dy / l, [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2]);
+    }
+    let mut kf = Mat::<f64>::zeros(3 * n, 3 * n);
+    let spring_tension = p.foundation_radial_n_per_m2 * p.radius_growth_per_rad2();
+    for (i, ell) in tributary_lengths(p, &theta).into_iter().enumerate() {
+        // (T ℓ / a) e_t e_tᵀ, e_t = (−s, c).
+        let kt = spring_tension * ell / a;
+        let (c, s) = (theta[i].cos(), theta[i].sin());
+        let b = [[s * s, -c * s], [-c * s, c * c]];
+        for r in 0..2 {
+            for q in 0..2 {
+                kf[(3 * i + r, 3 * i + q)] += kt * b[r][q];
+            }
+        }
+    }
+    (&kg + &kf, kf)
+}
+
 /// Assemble K and M (dense, 3n × 3n).
 pub fn assemble(p: &RingFeParams) -> RingMatrices {
     let n = p.elements;
@@ -210,45 +329,14 @@ pub fn assemble(p: &RingFeParams) -> RingMatrices {
                 ml[bidx[r]][bidx[q]] += mb0 * mb[r][q];
             }
         }
-        // Transformation local = T global, per node: a = c ux + s uy, t = −s ux + c uy, r = θz.
-        let mut t = [[0.0f64; 6]; 6];
-        for b in 0..2 {
-            let o = 3 * b;
-            t[o][o] = c;
-            t[o][o + 1] = s;
-            t[o + 1][o] = -s;
-            t[o + 1][o + 1] = c;
-            t[o + 2][o + 2] = 1.0;
-        }
         let g = [3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2];
-        // Kg = Tᵀ Kl T.
-        for r in 0..6 {
-            for q in 0..6 {
-                let mut sk = 0.0;
-                let mut sm = 0.0;
-                for x in 0..6 {
-                    if t[x][r] == 0.0 {
-                        continue;
-                    }
-                    for y in 0..6 {
-                        sk += t[x][r] * kl[x][y] * t[y][q];
-                        sm += t[x][r] * ml[x][y] * t[y][q];
-                    }
-                }
-                k[(g[r], g[q])] += sk;
-                m[(g[r], g[q])] += sm;
-            }
-        }
+        scatter(&mut k, &kl, c, s, g);
+        scatter(&mut m, &ml, c, s, g);
     }
     // Foundation springs, lumped at the nodes.
     let mut foundation = vec![[[0.0; 2]; 2]; n];
     if p.foundation_radial_n_per_m2 > 0.0 || p.foundation_tangential_n_per_m2 > 0.0 {
-        for i in 0..n {
-            let prev = (i + n - 1) % n;
-            let next = (i + 1) % n;
-            let dprev = (theta[i] - theta[prev]).rem_euclid(TWO_PI);
-            let dnext = (theta[next] - theta[i]).rem_euclid(TWO_PI);
-            let ell = a * 0.5 * (dprev + dnext);
+        for (i, ell) in tributary_lengths(p, &theta).into_iter().enumerate() {
             let (c, s) = (theta[i].cos(), theta[i].sin());
             let kr = p.foundation_radial_n_per_m2 * ell;
             let kt = p.foundation_tangential_n_per_m2 * ell;
@@ -309,6 +397,33 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
             acc
         })
     });
+    let prestress = {
+        let (kg, kf) = geometric_stiffness_per_rad2(p);
+        let kg1 = phi.transpose() * &(&kg * &phi);
+        let kf_phi = &kf * &phi;
+        let w1 = p.radius_growth_per_rad2();
+        let rim_kg1 = Mat::from_fn(6, nm, |row, k| {
+            (0..n)
+                .map(|i| {
+                    let f = [kf_phi[(3 * i, k)], kf_phi[(3 * i + 1, k)]];
+                    match row {
+                        0 => f[0],
+                        1 => f[1],
+                        5 => nodes[i][0] * f[1] - nodes[i][1] * f[0],
+                        _ => 0.0,
+                    }
+                })
+                .sum()
+        });
+        let growth = (0..ndof)
+            .map(|r| match r % 3 {
+                0 => w1 * mats.theta[r / 3].cos(),
+                1 => w1 * mats.theta[r / 3].sin(),
+                _ => 0.0,
+            })
+            .collect();
+        Some(super::SpinPrestress { kg1, rim_kg1, growth, hoop_tension_per_rad2: p.hoop_tension_per_rad2(), hoop_share: p.hoop_share() })
+    };
     let description = format!(
         "FE ring: a = {} m, E = {:e} Pa, rho = {} kg/m3, section radius {} m, {} Euler-Bernoulli elements{}, {}, {} modes to {:.0} Hz",
         p.radius_m,
@@ -343,5 +458,7 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
         rim_reaction,
         rolling_radius_m: p.radius_m,
         damping,
+        prestress,
+        fe_ground: None,
     })
 }

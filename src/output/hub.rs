@@ -56,6 +56,9 @@ fn stat(x: impl Iterator<Item = f64> + Clone) -> Stat {
     Stat { mean, rms_fluctuation: var.sqrt(), min, max }
 }
 
+/// The summary's statement of what the rolling-resistance coefficient is.
+pub const ROLLING_RESISTANCE_ORIGIN: &str = "viscous damping only (material damping on the body-frame rate): it grows with speed, unlike a real tyre's 0.008-0.012";
+
 /// The run summary (summary.json and the human-readable print).
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -86,6 +89,10 @@ pub struct Summary {
     pub rolling_resistance_force_n: f64,
     /// rolling_resistance_force_n / mean(Fz).
     pub rolling_resistance_coefficient: f64,
+    /// What the coefficient is: the model's only loss is viscous (Rayleigh or modal) damping
+    /// on the body-frame rate, so it grows with speed (real tyres: about 0.008–0.012, nearly
+    /// speed-independent).
+    pub rolling_resistance_origin: String,
     /// −mean(Fx), N (0 for frictionless contact on a level road: no tangential force).
     pub mean_minus_fx_n: f64,
     pub newton_iterations_total: usize,
@@ -141,6 +148,7 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         rolling_resistance_moment_nm: -my.mean,
         rolling_resistance_force_n: rr_force,
         rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
+        rolling_resistance_origin: ROLLING_RESISTANCE_ORIGIN.into(),
         mean_minus_fx_n: -ch(0).mean,
         newton_iterations_total: out.newton_total,
         newton_iterations_mean: out.newton_total as f64 / r.len().max(1) as f64,

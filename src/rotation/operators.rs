@@ -1,4 +1,12 @@
-//! P₁ = ΦᵀMGΦ and S₂ = −(GΦ)ᵀM(GΦ), once per modal base (DESIGN.md §4).
+//! P₁ = ΦᵀMGΦ and S₂ = −(GΦ)ᵀM(GΦ), once per modal base (DESIGN.md §4), and the damping
+//! operator P_d = ΦᵀM(Ĵ + G)Φ of the co-rotating (body-frame) rate.
+//!
+//! Inertia sees the fixed-frame rate (∂/∂t + ΩG)u; constitutive damping sees the material's
+//! rate of deformation, which in fixed Cartesian components is the co-rotating derivative
+//! (∂/∂t + Ω(Ĵ + G))u (Ĵ u = (u_y, −u_x, 0) per node): a belt shifted uniformly by d relative
+//! to the rim has (∂/∂t + ΩG)u = 0 but (∂/∂t + Ω(Ĵ + G))u = ΩĴu ≠ 0, and every foundation
+//! spring is strained cyclically. So the damping product of Eq. 25 is Ω D_mod P_d, not
+//! Ω D_mod P₁. With the paper's formulation P₁ already is P_d.
 
 use super::derivative::{derivative_matrix, DerivativeMethod};
 use super::RotationError;
@@ -48,6 +56,9 @@ pub struct RotationOperators {
     pub P1: Mat<f64>,
     /// Rotational stiffness operator S₂ (m × m, symmetric, ≤ 0), so that S(Ω) = Ω² S₂.
     pub S2: Mat<f64>,
+    /// Damping operator P_d = skew(ΦᵀM(Ĵ + G)Φ) (m × m): the co-rotating rate's projection,
+    /// so that the material rate of `u = Φη` is `Φ(η̇ + Ω P_d η)`. Equal to `P1` for `Paper`.
+    pub P_d: Mat<f64>,
     /// G Φ (ndof × m): the shapes' circumferential derivatives (plus Ĵ for `Paper`).
     pub G_phi: Mat<f64>,
     pub diagnostics: OperatorDiagnostics,
@@ -86,19 +97,25 @@ pub fn apply_g(
         }
     }
     if formulation == Formulation::Paper {
-        // Ĵ u = (u_y, −u_x, 0) on each node's displacement and rotation vectors.
-        for node in map.iter() {
-            for (a, b) in [(DofKind::Ux, DofKind::Uy), (DofKind::Rx, DofKind::Ry)] {
-                if let (Some(ra), Some(rb)) = (node[a.code() as usize], node[b.code() as usize]) {
-                    for col in 0..m {
-                        out[(ra, col)] += x[(rb, col)];
-                        out[(rb, col)] -= x[(ra, col)];
-                    }
+        add_j(base, x, &mut out);
+    }
+    out
+}
+
+/// `out += Ĵ x`: Ĵ u = (u_y, −u_x, 0) on each node's displacement and rotation vectors
+/// (radial scalar DOFs are not Cartesian components: Ĵ does not act on them).
+pub fn add_j(base: &ModalBase, x: &Mat<f64>, out: &mut Mat<f64>) {
+    let m = x.ncols();
+    for node in base.dof_map().iter() {
+        for (a, b) in [(DofKind::Ux, DofKind::Uy), (DofKind::Rx, DofKind::Ry)] {
+            if let (Some(ra), Some(rb)) = (node[a.code() as usize], node[b.code() as usize]) {
+                for col in 0..m {
+                    out[(ra, col)] += x[(rb, col)];
+                    out[(rb, col)] -= x[(ra, col)];
                 }
             }
         }
     }
-    out
 }
 
 impl RotationOperators {
@@ -149,6 +166,15 @@ impl RotationOperators {
             s2_asymmetry: frobenius(s2_asym.as_ref()) / s2_norm,
             s2_max_eigenvalue_rel: s2_max,
         };
-        Ok(RotationOperators { formulation, P1: p1, S2: s2, G_phi: g_phi, diagnostics })
+        let p_d = match formulation {
+            Formulation::Paper => p1.clone(),
+            Formulation::Inertial => {
+                let mut j_phi = Mat::<f64>::zeros(phi.nrows(), m);
+                add_j(base, phi, &mut j_phi);
+                let pj = phi.transpose() * base.mass.mul_mat(j_phi.as_ref());
+                Mat::from_fn(m, m, |i, j| p1[(i, j)] + 0.5 * (pj[(i, j)] - pj[(j, i)]))
+            }
+        };
+        Ok(RotationOperators { formulation, P1: p1, S2: s2, P_d: p_d, G_phi: g_phi, diagnostics })
     }
 }

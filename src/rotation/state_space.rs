@@ -13,6 +13,9 @@ pub struct RotatingModel {
     pub damping_diag: Vec<f64>,
     pub ops: RotationOperators,
     pub rolling_radius_m: f64,
+    /// Modal geometric stiffness of the centrifugal prestress per Ω², `Φᵀ K_G1 Φ` (m × m),
+    /// when the base has it and it is on (the default; [`RotatingModel::with_prestress`]).
+    pub prestress_kg1: Option<Mat<f64>>,
 }
 
 /// Damping and stiffness of Eq. 25 at one speed: `η̈ + C η̇ + K η = Φᵀ f`.
@@ -20,7 +23,7 @@ pub struct RotatingModel {
 pub struct ModalMatrices {
     /// C = 2ΩP₁ + D.
     pub C: Mat<f64>,
-    /// K = V + Ω²S₂ + Ω D P₁.
+    /// K = V + Ω²(S₂ + K_G1) + Ω D P_d (P_d: the co-rotating rate's operator).
     pub K: Mat<f64>,
 }
 
@@ -45,7 +48,22 @@ impl RotatingModel {
             damping_diag: damping.diagonal(&base.omega_rad_per_s),
             ops,
             rolling_radius_m: base.rolling_radius_m,
+            prestress_kg1: base.prestress.as_ref().map(|p| p.kg1.clone()),
         })
+    }
+
+    /// Switch the centrifugal prestress off (`false`) or keep it (`true`, the default when the
+    /// base has one).
+    pub fn with_prestress(mut self, on: bool) -> RotatingModel {
+        if !on {
+            self.prestress_kg1 = None;
+        }
+        self
+    }
+
+    /// Ω² (S₂ + K_G1): the speed-dependent symmetric stiffness, entry (i, j) per Ω².
+    fn spin_stiffness(&self, i: usize, j: usize) -> f64 {
+        self.ops.S2[(i, j)] + self.prestress_kg1.as_ref().map_or(0.0, |k| k[(i, j)])
     }
 
     /// Number of modes m.
@@ -56,11 +74,11 @@ impl RotatingModel {
     /// C(Ω) and K(Ω).
     pub fn matrices(&self, omega: f64) -> ModalMatrices {
         let m = self.m();
-        let (p1, s2, d) = (&self.ops.P1, &self.ops.S2, &self.damping_diag);
+        let (p1, pd, d) = (&self.ops.P1, &self.ops.P_d, &self.damping_diag);
         let c = Mat::from_fn(m, m, |i, j| 2.0 * omega * p1[(i, j)] + if i == j { d[i] } else { 0.0 });
         let k = Mat::from_fn(m, m, |i, j| {
             let v = if i == j { self.omega_k[i] * self.omega_k[i] } else { 0.0 };
-            v + omega * omega * s2[(i, j)] + omega * d[i] * p1[(i, j)]
+            v + omega * omega * self.spin_stiffness(i, j) + omega * d[i] * pd[(i, j)]
         });
         ModalMatrices { C: c, K: k }
     }
@@ -140,21 +158,28 @@ impl RotatingModel {
     }
 
     /// The first critical (standing-wave) spin |Ω_c|, rad/s: the smallest |Ω| at which the
-    /// undamped stiffness `V + Ω²S₂` becomes singular, i.e. a backward-travelling branch
-    /// reaches 0 Hz in the fixed frame (for radial ring modes, min ω_n/n). From the pencil
-    /// `V x = μ (−S₂) x`: `Ω_c² = 1/ν_max` with ν the eigenvalues of `V^{-1/2}(−S₂)V^{-1/2}`.
-    /// `None` when the model has rigid modes (V singular) or S₂ = 0.
+    /// undamped stiffness `V + Ω²(S₂ + K_G1)` becomes singular, i.e. a backward-travelling
+    /// branch reaches 0 Hz in the fixed frame (for radial ring modes, min ω_n/n). From the
+    /// pencil `V x = μ (−S₂ − K_G1) x`: `Ω_c² = 1/ν_max` with ν the eigenvalues of
+    /// `V^{-1/2}(−S₂ − K_G1)V^{-1/2}` over the elastic modes. Rigid modes (ω_k ≤ 1e-6 ω_max)
+    /// are left out: on a free ring they are the translations, which S₂ and K_G1 leave alone,
+    /// and the rotation, which the prestress keeps neutral. `None` when no elastic branch
+    /// reaches 0 Hz (ν_max ≤ 1e-9 of the largest |ν|: round-off of a string-like cancellation).
     pub fn critical_spin_rad_per_s(&self) -> Option<f64> {
-        let m = self.m();
         let wmax = self.omega_k.iter().cloned().fold(0.0, f64::max);
-        if self.omega_k.iter().any(|&w| w <= 1e-6 * wmax) {
+        let elastic: Vec<usize> = (0..self.m()).filter(|&k| self.omega_k[k] > 1e-6 * wmax).collect();
+        let me = elastic.len();
+        if me == 0 {
             return None;
         }
-        let s2 = &self.ops.S2;
-        let q = Mat::from_fn(m, m, |i, j| -s2[(i, j)] / (self.omega_k[i] * self.omega_k[j]));
+        let q = Mat::from_fn(me, me, |a, b| {
+            let (i, j) = (elastic[a], elastic[b]);
+            -self.spin_stiffness(i, j) / (self.omega_k[i] * self.omega_k[j])
+        });
         let (nu, _) = crate::linalg::symmetric_eigen(q.as_ref()).ok()?;
         let nu_max = nu.iter().cloned().fold(0.0, f64::max);
-        (nu_max > 0.0).then(|| 1.0 / nu_max.sqrt())
+        let scale = nu.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        (nu_max > 1e-9 * scale).then(|| 1.0 / nu_max.sqrt())
     }
 
 }

@@ -280,7 +280,8 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
     // Rolling radius: the loaded radius below the hub when the ground is present, else the
     // (inflated) outer radius.
     let rolling_radius = contact.iter().map(|c| -nodes[c.node][1]).fold(0.0, f64::max);
-    let base = ModalBase {
+    let fe_ground = ground_force.map(|force_n| crate::modal_base::FeGround { force_n, ground_y_m: -rolling_radius });
+    let mut base = ModalBase {
         name: name.clone(),
         description: format!("CalculiX import of {}: {}", stem.display(), info.description),
         nodes,
@@ -295,7 +296,10 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
         rim_reaction,
         rolling_radius_m: if rolling_radius > 0.0 { rolling_radius } else { info.outer_radius_m },
         damping: Damping::None,
+        prestress: None,
+        fe_ground: None,
     };
+    base.fe_ground = fe_ground;
     base.validate(tol)?;
     let mphi = base.mass.mul_mat(base.phi.as_ref());
     let mut mn = 0.0f64;

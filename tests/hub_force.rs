@@ -1,0 +1,242 @@
+//! The hub force of the loaded, spinning tyre (issue 16): the momentum balance as the 3D
+//! bases' default (exact at rest for any truncation), the rim reactions on the rings, the
+//! rolling-resistance power against the dissipation of the response, and the radius growth of
+//! the prestressed ring at the contact.
+
+use crate::fe::{have_ccx, inflated};
+use rolltyre::contact::scenario::Scenario;
+use rolltyre::contact::simulate::{HubRecord, Simulation};
+use rolltyre::modal_base::{Damping, DofKind};
+use rolltyre::rotation::derivative::spectral_matrix;
+use std::path::Path;
+
+fn sim(tyre: &str, top: &str, contact: &str, sets: &[&str]) -> Simulation {
+    let text = format!("tyre = '{tyre}'\n{top}\n[contact]\n{contact}\n[output]\nplots = false\n");
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Simulation::prepare(Scenario::from_toml(&text, Path::new("<test>"), Path::new("."), &sets).unwrap()).unwrap()
+}
+
+fn records(s: &Simulation) -> Vec<HubRecord> {
+    s.run(None, |_| {}).unwrap().records
+}
+
+const LEVEL_3D: &str = "load_n = 2000.0\nduration_s = 0.02\nsample_rate_hz = 10000.0\n\
+    road = { spacing_m = 0.005, width_m = 0.4, lateral_spacing_m = 0.01, section = [{ kind = \"flat\", length_m = 3.0 }] }";
+const CLEAT_3D: &str = "load_n = 2000.0\nspeed_kmh = 20.0\nduration_s = 0.12\nsample_rate_hz = 10000.0\nroad_start_m = 1.0\n\
+    road = { spacing_m = 0.005, width_m = 0.4, lateral_spacing_m = 0.01, section = [{ kind = \"flat\", length_m = 1.3 }, { kind = \"cleat\", height_m = 0.005, length_m = 0.05, z_range_m = [-0.2, 0.0] }, { kind = \"flat\", length_m = 2.0 }] }";
+const CONTACT_3D: &str = "window_deg = 30.0\nstiffness_n_per_m = 5.0e6\nfootprint_half_width_m = 0.01";
+
+/// Worst |Fx|, |Fy| and |Fz − contact force| over a run, N.
+fn worst_bias(r: &[HubRecord]) -> (f64, f64, f64) {
+    let w = |f: &dyn Fn(&HubRecord) -> f64| r.iter().map(f).fold(0.0, f64::max);
+    (w(&|x| x.wrench[0].abs()), w(&|x| x.wrench[1].abs()), w(&|x| (x.wrench[2] - x.contact_force_n).abs()))
+}
+
+#[test]
+fn torus_coarse_at_rest_and_rolling_level_gives_the_contact_resultant_at_the_hub() {
+    // The momentum balance Σ F − Γᵀη̈ is exact in any static or steady state whatever the
+    // truncation; the rim reactions R η of a truncated base without K miss the truncated modes'
+    // static part (issue 16: Fx = 89 N, Fz = 2118 N at 2000 N).
+    let load = 2000.0;
+    for speed in [0.0, 20.0] {
+        let top = format!("speed_kmh = {speed}\n{LEVEL_3D}");
+        let s = sim("torus-coarse", &top, CONTACT_3D, &[]);
+        let r = records(&s);
+        let (fx, fy, fz) = worst_bias(&r);
+        println!("torus-coarse {speed} km/h, momentum (default): |Fx| {fx:.3e} N, |Fy| {fy:.3e} N, |Fz − contact| {fz:.3e} N");
+        assert!(fx < 1e-6 * load && fy < 1e-6 * load && fz < 1e-6 * load, "{speed} km/h: Fx {fx:e}, Fy {fy:e}, Fz − contact {fz:e} N");
+        assert!((r[0].contact_force_n - load).abs() < 1e-6 * load, "contact force {} N", r[0].contact_force_n);
+        let s = sim("torus-coarse", &top, CONTACT_3D, &["hub_force=rim"]);
+        let (fx, _, fz) = worst_bias(&records(&s));
+        println!("torus-coarse {speed} km/h, rim reactions: |Fx| {fx:.2} N, |Fz − contact| {fz:.2} N");
+        assert!(fx.max(fz) > 1e-3 * load, "the rim reactions of the truncated base should be biased: Fx {fx}, Fz {fz} N");
+    }
+}
+
+#[test]
+fn torus_coarse_over_a_cleat_keeps_the_momentum_balance_impulse() {
+    // Over a cleat the hub force differs from the contact force by the inertia Γᵀη̈; what the
+    // tyre's momentum gains it returns: Σ (F − F_hub) Δt = Γ_yᵀ(η̇(t) − η̇(0)), η̇(0) = 0 (static
+    // start), η̇(t) by central differences of the response frames u = Φη (independent of the
+    // output rows). Both hub-force ways are printed.
+    let sets = ["output.frame_rate_hz=10000"];
+    let s = sim("torus-coarse", CLEAT_3D, CONTACT_3D, &sets);
+    let out = s.run(None, |_| {}).unwrap();
+    let (r, frames) = (&out.records, out.frames.as_ref().unwrap());
+    let (dt, m) = (s.dt_s, s.base.n_modes());
+    assert_eq!(frames.t_s.len(), r.len());
+    let gamma = s.base.rigid_body_participation();
+    let n = r.len() - 2; // η̇ at step n from frames n − 1 and n + 1 (record index n)
+    // Trapezoid: the first-order hold's forces are linear between samples; F − F_hub = 0 at t = 0.
+    let mut imp = 0.0;
+    let mut prev = 0.0;
+    for x in &r[..=n] {
+        let d = x.contact_force_n - x.wrench[2];
+        imp += 0.5 * (prev + d) * dt;
+        prev = d;
+    }
+    let eta = |i: usize| &frames.eta[i * m..(i + 1) * m];
+    let p_end: f64 = (0..m).map(|k| gamma[(1, k)] * (eta(n + 1)[k] - eta(n - 1)[k]) / (2.0 * dt)).sum();
+    let dev = r.iter().map(|x| (x.wrench[2] - x.contact_force_n).abs()).fold(0.0, f64::max);
+    let peak_imp = {
+        let mut acc = 0.0f64;
+        let mut best = 0.0f64;
+        let mut pv = 0.0;
+        for x in r.iter() {
+            let d = x.contact_force_n - x.wrench[2];
+            acc += 0.5 * (pv + d) * dt;
+            pv = d;
+            best = best.max(acc.abs());
+        }
+        best
+    };
+    println!("torus-coarse cleat: max |F_hub − F| {dev:.1} N; impulse Σ(F − F_hub)Δt {imp:.5e} N·s, momentum Γᵀη̇ {p_end:.5e} N·s (largest impulse during the run {peak_imp:.4e})");
+    assert!(dev > 1.0, "the cleat should load the tyre's inertia: max |F_hub − F| = {dev} N");
+    assert!((imp - p_end).abs() < 0.02 * peak_imp, "impulse {imp:e} N·s vs momentum {p_end:e} N·s (scale {peak_imp:e})");
+    let rim = records(&sim("torus-coarse", CLEAT_3D, CONTACT_3D, &["hub_force=rim"]));
+    let gap = r.iter().zip(&rim).map(|(a, b)| (a.wrench[2] - b.wrench[2]).abs()).fold(0.0, f64::max);
+    println!("torus-coarse cleat: max |Fz momentum − Fz rim| {gap:.1} N");
+}
+
+#[test]
+fn imported_inflated_torus_at_rest_gives_the_contact_resultant_both_ways() {
+    if !have_ccx() {
+        return;
+    }
+    // Momentum balance (default) exact without K; the rim reactions exact at rest once the
+    // truncated modes' static share is added (residual flexibility from the stored K).
+    let (stem, _, _) = inflated();
+    let npz = stem.with_extension("npz");
+    let tyre = npz.to_string_lossy().into_owned();
+    let load = 2000.0;
+    let top = format!("speed_kmh = 0.0\n{LEVEL_3D}");
+    for sets in [vec![], vec!["hub_force=rim", "contact.residual_flexibility=true"]] {
+        let r = records(&sim(&tyre, &top, CONTACT_3D, &sets));
+        let (fx, fy, fz) = worst_bias(&r);
+        println!("inflated torus at rest {sets:?}: |Fx| {fx:.3e} N, |Fy| {fy:.3e} N, |Fz − contact| {fz:.3e} N");
+        assert!(fx < 1e-6 * load && fy < 1e-6 * load && fz < 1e-6 * load, "{sets:?}: Fx {fx:e}, Fy {fy:e}, Fz − contact {fz:e} N");
+    }
+    let mut peaks = Vec::new();
+    for sets in [vec!["contact.residual_flexibility=true"], vec!["hub_force=rim", "contact.residual_flexibility=true"]] {
+        let r = records(&sim(&tyre, CLEAT_3D, CONTACT_3D, &sets));
+        peaks.push(r);
+    }
+    let peak = peaks[0].iter().map(|x| x.wrench[2]).fold(0.0, f64::max);
+    let gap = peaks[0].iter().zip(&peaks[1]).map(|(a, b)| (a.wrench[2] - b.wrench[2]).abs()).fold(0.0, f64::max);
+    println!("inflated torus cleat: peak Fz {peak:.1} N, max |momentum − rim| {gap:.2} N");
+    assert!(gap < 0.05 * peak, "momentum and corrected rim reactions over the cleat: {gap} N of {peak} N");
+}
+
+/// Dissipation `ξᵀ D ξ` of the modal damping on the body-frame rate of `u = Φη`, with
+/// `ξ = ΦᵀM u̇_c` and `u̇_c = Ω(∂u/∂θ + Ĵu)` computed on the full field (spectral ∂/∂θ along
+/// the ring, Ĵu = (u_y, −u_x)), not from the model's operators.
+fn ring_dissipation(s: &Simulation, eta: &[f64]) -> f64 {
+    let b = &s.base;
+    let (m, nd) = (b.n_modes(), b.n_dofs());
+    let u: Vec<f64> = (0..nd).map(|i| (0..m).map(|k| b.phi[(i, k)] * eta[k]).sum()).collect();
+    let line = &b.lines[0];
+    let d = spectral_matrix(line.nodes.len());
+    let map = b.dof_map();
+    let mut rate = vec![0.0; nd];
+    for kind in [DofKind::Ux, DofKind::Uy, DofKind::Rz] {
+        let rows: Vec<usize> = line.nodes.iter().map(|&n| map[n][kind.code() as usize].unwrap()).collect();
+        for (j, &rj) in rows.iter().enumerate() {
+            rate[rj] = s.omega_rad_per_s * rows.iter().enumerate().map(|(l, &rl)| d[(j, l)] * u[rl]).sum::<f64>();
+        }
+    }
+    for &n in &line.nodes {
+        let (rx, ry) = (map[n][0].unwrap(), map[n][1].unwrap());
+        rate[rx] += s.omega_rad_per_s * u[ry];
+        rate[ry] -= s.omega_rad_per_s * u[rx];
+    }
+    let mr = b.mass.mul_vec(&rate);
+    let xi: Vec<f64> = (0..m).map(|k| (0..nd).map(|i| b.phi[(i, k)] * mr[i]).sum()).collect();
+    let dd = s.model.damping_diag.clone();
+    xi.iter().zip(&dd).map(|(x, d)| d * x * x).sum()
+}
+
+#[test]
+fn steady_rolling_resistance_power_equals_the_dissipation_of_the_response() {
+    // Steady rolling on a level road: the drive power |Ω| · (−My) that the rim reactions report,
+    // plus the contact forces' work on the patch material's tangential displacement u_x
+    // (|Ω| Σ F u_x: second order, so not in the linear rim moment; 7 % of the total at 60 km/h),
+    // equals what the damping dissipates in the response.
+    for (damping, speed) in [("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0), ("{ kind = \"rayleigh\", alpha_per_s = 0.0, beta_s = 2e-5 }", 100.0)] {
+        let top = format!(
+            "damping = {damping}\nspeed_kmh = {speed}\nload_n = 3500.0\nduration_s = 0.005\nsample_rate_hz = 20000.0\n\
+             road = {{ spacing_m = 0.002, lead_in_m = 0.5, section = [{{ kind = \"flat\", length_m = 5.0 }}] }}"
+        );
+        let s = sim("ring-fe-foundation", &top, "window_deg = 36.0\nstiffness_n_per_m = 1.0e6", &[]);
+        let out = s.run(None, |_| {}).unwrap();
+        let r = &out.records;
+        let last = r.last().unwrap();
+        let power = s.omega_rad_per_s.abs() * -last.wrench[4];
+        let dissipated = ring_dissipation(&s, &s.statics.eta);
+        // The contact forces' moment about the hub from the tangential displacement of the patch
+        // material, Σ F_i u_x,i: second order, not in the linear rim moment.
+        let nc = s.points.len();
+        let f = &out.forces[(r.len() - 1) * nc..];
+        let b = &s.base;
+        let ux = |node: usize| {
+            let row = b.dof_index(node, DofKind::Ux).unwrap();
+            (0..b.n_modes()).map(|k| b.phi[(row, k)] * s.statics.eta[k]).sum::<f64>()
+        };
+        let fux: f64 = (0..nc).map(|i| f[i] * ux(s.points.nodes[i])).sum();
+        println!("  Σ F u_x = {fux:.5} N·m, |Ω| Σ F u_x = {:.4} W", s.omega_rad_per_s.abs() * fux);
+        println!("{damping} at {speed} km/h: drive power {power:.4} W, dissipation {dissipated:.4} W, RR coefficient {:.5}", -last.wrench[4] / s.statics.hub_height_m.abs() / last.wrench[2]);
+        assert!(dissipated > 0.0);
+        // The energy balance at second order: the drive power plus the contact forces' work on
+        // the patch's tangential displacement, |Ω| (−My + Σ F u_x).
+        let balance = power + s.omega_rad_per_s.abs() * fux;
+        assert!((balance - dissipated).abs() < 0.02 * dissipated, "{damping}: drive power {power} W + |Ω|ΣFu_x = {balance} W, dissipation {dissipated} W");
+        // Steady: every step equals the first.
+        assert!((r[0].wrench[4] - last.wrench[4]).abs() < 1e-6 * last.wrench[4].abs());
+        let _ = r;
+        let _ = Damping::None;
+    }
+}
+
+#[test]
+fn the_prestressed_ring_grows_with_speed_instead_of_sinking() {
+    // At a fixed load the hub rises by about the radius growth w = Ω² ρAa/(EA/a² + k_r); without
+    // the prestress the centrifugal softening S₂ lets it sink.
+    let p = rolltyre::modal_base::ring_fe::RingFeParams::on_foundation();
+    let height = |speed: f64, pre: bool| {
+        let top = format!(
+            "speed_kmh = {speed}\ncentrifugal_prestress = {pre}\nload_n = 3500.0\nduration_s = 0.001\nsample_rate_hz = 20000.0\n\
+             road = {{ spacing_m = 0.002, lead_in_m = 0.5, section = [{{ kind = \"flat\", length_m = 5.0 }}] }}"
+        );
+        sim("ring-fe-foundation", &top, "window_deg = 36.0\nstiffness_n_per_m = 1.0e6", &[]).statics.hub_height_m
+    };
+    let (h0, v) = (height(0.0, true), 150.0);
+    let omega = v / 3.6 / p.radius_m;
+    let w = omega * omega * p.radius_growth_per_rad2();
+    let (with, without) = (height(v, true) - h0, height(v, false) - h0);
+    println!("hub height change at {v} km/h: {with:.3e} m with prestress, {without:.3e} m without; radius growth {w:.3e} m");
+    assert!(without < 0.0, "without the prestress the hub sinks: {without:e} m");
+    assert!(with > 0.5 * w && with < 1.5 * w, "with the prestress the hub rises by about w = {w:e} m: {with:e} m");
+}
+
+#[test]
+fn a_loaded_base_is_refused_naming_its_fe_ground_force() {
+    if !have_ccx() {
+        return;
+    }
+    // Issue 16: a base imported from a run with ground contact already carries the FE ground
+    // force; rolling it from zero contact force would load it twice. The import keeps the
+    // ground force and height; simulate refuses the base with both numbers, exit code 2.
+    let (stem, base, report) = crate::fe::loaded();
+    let g = base.fe_ground.expect("the loaded import keeps its FE ground contact");
+    let fy = report["ground_force_n"][1].as_f64().unwrap();
+    assert!((g.force_n[1] - fy).abs() <= 1e-12 * fy.abs(), "stored ground force {} N, report {fy} N", g.force_n[1]);
+    let lowest = base.contact.iter().map(|c| base.nodes[c.node][1]).fold(f64::INFINITY, f64::min);
+    assert_eq!(g.ground_y_m, lowest);
+    let dir = crate::util::TempDir::new("loaded-refused");
+    let npz = stem.with_extension("npz");
+    let tyre = format!("tyre={}", npz.display());
+    let (code, out, err) = crate::util::run(&["simulate", "--set", &tyre, "--set", "load_n=2000", "-o", "out"], dir.path());
+    println!("{}", err.trim());
+    assert_eq!(code, 2, "stdout {out}\nstderr {err}");
+    assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+    assert!(err.contains("loaded base") && err.contains(&format!("{fy:.1}")) && err.contains("load_n = 2000"), "{err}");
+}
