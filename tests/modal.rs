@@ -148,3 +148,32 @@ print(f"{m} {nd} {err:.3e} {z['omega_rad_per_s'][5]:.12e}")
     let w5: f64 = f[3].parse().unwrap();
     assert!((w5 - base.omega_rad_per_s[5]).abs() < 1e-9 * w5, "numpy ω5 = {w5}, ours {}", base.omega_rad_per_s[5]);
 }
+
+#[test]
+fn validate_refuses_a_non_finite_contact_normal_naming_the_node() {
+    // Issue 16: a NaN normal would put NaN into the contact rows.
+    let mut base = ring_fe::build("ring", &RingFeParams::on_foundation(), Damping::None).unwrap();
+    base.validate(1e-9).unwrap();
+    base.contact[7].normal[1] = f64::NAN;
+    let node = base.contact[7].node;
+    let e = base.validate(1e-9).unwrap_err().to_string();
+    assert!(e.contains(&format!("node {node}")) && e.contains("non-finite normal"), "{e}");
+    base.contact[7].normal = [f64::INFINITY, 0.0, 0.0];
+    assert!(base.validate(1e-9).is_err());
+}
+
+#[test]
+fn the_ring_prestress_survives_the_npz_round_trip_and_truncation() {
+    let base = ring_fe::build("ring", &RingFeParams::on_foundation(), Damping::None).unwrap();
+    let dir = TempDir::new("prestress-npz");
+    let path = dir.join("ring.npz");
+    format::save(&base, &path).unwrap();
+    let back = format::load(&path).unwrap();
+    assert_eq!(back.prestress, base.prestress);
+    assert!(back.prestress.is_some());
+    let mut t = base.clone();
+    t.truncate_modes(10);
+    let p = t.prestress.as_ref().unwrap();
+    assert_eq!((p.kg1.nrows(), p.kg1.ncols(), p.rim_kg1.ncols()), (10, 10, 10));
+    t.validate(1e-9).unwrap();
+}
