@@ -117,6 +117,12 @@ fn single_mode_receptance_equals_sdof_closed_form() {
     let k = 10; // one bending mode
     base.phi = Mat::from_fn(full.n_dofs(), 1, |i, _| full.phi[(i, k)]);
     base.omega_rad_per_s = vec![full.omega_rad_per_s[k]];
+    // The mode's own centrifugal prestress (the ring's geometric stiffness per Ω²).
+    if let (Some(p), Some(fp)) = (base.prestress.as_mut(), full.prestress.as_ref()) {
+        p.kg1 = Mat::from_fn(1, 1, |_, _| fp.kg1[(k, k)]);
+        p.rim_kg1 = Mat::from_fn(6, 1, |r, _| fp.rim_kg1[(r, k)]);
+    }
+    let kg = base.prestress.as_ref().map_or(0.0, |p| p.kg1[(0, 0)]);
     let damping = Damping::Modal { ratio: 0.03 };
     let model = RotatingModel::new(&base, Formulation::Inertial, &damping, DerivativeMethod::Auto).unwrap();
     let p = [Probe::along(&base, 150, Direction::Radial).unwrap(), Probe::along(&base, 120, Direction::Tangential).unwrap()];
@@ -129,8 +135,8 @@ fn single_mode_receptance_equals_sdof_closed_form() {
         let modal = Poles::new(&model, omega).unwrap().project(rows.as_ref(), rows.as_ref());
         for i in 0..=40 {
             let w = 2.0 * wk * i as f64 / 40.0 + 1.0;
-            // 1/(ω_k² + Ω²S₂ − ω² + 2iζω_kω) φ_a φ_b (P₁ = 0 for one mode).
-            let den = c64::new(wk * wk + omega * omega * s2 - w * w, 2.0 * zeta * wk * w);
+            // 1/(ω_k² + Ω²(S₂ + K_G1) − ω² + 2iζω_kω) φ_a φ_b (P₁ = P_d = 0 for one mode).
+            let den = c64::new(wk * wk + omega * omega * (s2 + kg) - w * w, 2.0 * zeta * wk * w);
             let hd = direct.eval(w).unwrap();
             let hm = modal.eval(w);
             for a in 0..2 {
