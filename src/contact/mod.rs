@@ -36,16 +36,20 @@
 //!    rim reactions of a truncated base miss the truncated modes' static part).
 
 pub mod foh;
+pub mod friction;
+pub mod general;
 pub mod guards;
 pub mod history;
 pub mod law;
 pub mod newton;
+pub mod normal;
 mod points;
 pub mod preload;
 mod prepare;
 pub mod residual;
 pub mod scenario;
 pub mod simulate;
+pub mod stability;
 pub mod stepper;
 
 pub use law::PenaltyLaw;
