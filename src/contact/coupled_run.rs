@@ -147,6 +147,8 @@ impl Simulation {
                 fz_momentum_n: mom_iso[2],
                 fx_momentum_n: mom_iso[0],
                 hub: Some(sample),
+                shear_force_n: 0.0,
+                friction_power_w: 0.0,
             });
             forces.extend_from_slice(&f);
             let want_frame = frames.is_some() && n % stride.max(1) == 0;

@@ -32,18 +32,22 @@
 
 pub mod coupled_foh;
 pub mod foh;
+pub mod friction;
+pub mod general;
 pub mod guards;
 pub mod history;
 pub mod hub;
 mod coupled_run;
 pub mod law;
 pub mod newton;
+pub mod normal;
 mod points;
 pub mod preload;
 mod prepare;
 pub mod residual;
 pub mod scenario;
 pub mod simulate;
+pub mod stability;
 pub mod stepper;
 
 pub use law::PenaltyLaw;
