@@ -13,4 +13,5 @@ mod residual;
 mod fe_patch;
 mod spinning;
 mod hub_force;
+mod wheel;
 mod docs;

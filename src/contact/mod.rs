@@ -35,11 +35,14 @@
 //!    balance on 3D bases, where it is exact at rest for any truncation and needs no K (the
 //!    rim reactions of a truncated base miss the truncated modes' static part).
 
+pub mod coupled_foh;
 pub mod foh;
 pub mod friction;
 pub mod general;
 pub mod guards;
 pub mod history;
+pub mod hub;
+mod coupled_run;
 pub mod law;
 pub mod newton;
 pub mod normal;

@@ -129,6 +129,13 @@ impl Simulation {
         } else {
             2
         };
+        if dirs > 1 && !sc.hub.is_fixed() {
+            return Err(field(
+                &sc,
+                "hub.kind",
+                "a moving hub (prescribed or quarter_car) is coupled through the vertical, frictionless contact only: not yet with contact.normal = \"road\" or friction (contact.friction.mu > 0)".into(),
+            ));
+        }
         if dirs > 1 && sc.contact.residual_flexibility {
             return Err(field(
                 &sc,
@@ -373,11 +380,13 @@ impl Simulation {
                 .collect();
         }
         let mut probe_rows = Vec::new();
+        let mut probe_q = Vec::new();
         for p in &sc.output.probes {
             let row = probe_row(&base, p).map_err(|m| field(&sc, "output.probes", m))?;
             let q: Vec<f64> =
                 (0..2 * m).map(|j| if j < m { row.iter().map(|&(r, w)| w * base.phi[(r, j)]).sum() } else { 0.0 }).collect();
             probe_rows.push(foh.state_row(&q));
+            probe_q.push(q[..m].to_vec());
         }
         // The step's stability bound (DESIGN.md §7a), before any step.
         let h0_step = match &green {
@@ -463,6 +472,11 @@ impl Simulation {
         } else {
             None
         };
+        let hub = if sc.hub.is_fixed() {
+            None
+        } else {
+            Some(super::hub::prepare_hub(&sc.source, &sc.hub, sc.duration_s, &base, &model, &damping, omega, &points, &statics.eta, &statics.forces_n, dt)?)
+        };
         Ok(Simulation {
             dirs,
             normal_mode: sc.contact.normal,
@@ -471,6 +485,9 @@ impl Simulation {
             forces_static_cart,
             stability,
             probe_labels: sc.output.probes.clone(),
+            hub,
+            record_state: false,
+            probe_q,
             scenario: sc,
             base,
             model,

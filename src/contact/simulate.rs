@@ -40,6 +40,8 @@ pub struct HubRecord {
     pub fz_momentum_n: f64,
     /// Longitudinal force (ISO X) from the momentum balance, N.
     pub fx_momentum_n: f64,
+    /// The hub's motion when it moves (`[hub]` prescribed or quarter car); `None` for a fixed hub.
+    pub hub: Option<super::hub::HubSample>,
     /// Total tangential (friction) force on the tyre along the road's longitudinal tangent, N.
     pub shear_force_n: f64,
     /// Friction dissipation of the step (sliding tread elements), W.
@@ -74,6 +76,9 @@ pub struct RunOutput {
     pub newton_max: usize,
     pub newton_worst_residual_n: f64,
     pub wall_s: f64,
+    /// The coupled run's full state x = [q; q̇] at every step (steps × N), when
+    /// [`Simulation::record_state`] is set (energy checks); empty otherwise.
+    pub states: Vec<f64>,
 }
 
 /// A prepared run.
@@ -102,6 +107,12 @@ pub struct Simulation {
     pub highest_frequency_hz: f64,
     pub warnings: Vec<String>,
     pub probe_labels: Vec<String>,
+    /// The coupled tyre-and-hub system when the hub moves (`[hub]` not fixed).
+    pub hub: Option<super::hub::HubRun>,
+    /// Record the coupled run's full state at every step into [`RunOutput::states`].
+    pub record_state: bool,
+    /// Probe rows over η (for the coupled run).
+    pub(super) probe_q: Vec<Vec<f64>>,
     pub(super) footprint: FootprintMode,
     pub(super) half_length_m: f64,
     /// Rim reactions (6 rows, empty when the base has none), momentum balance (x, y) and
@@ -145,6 +156,9 @@ impl Simulation {
     /// Step the run, keeping what was finished when a step fails: the output up to the last
     /// good step (with `cut_short_at_s` and `stopped_by` set) and the error that stopped it.
     pub fn run_partial(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> (RunOutput, Option<Error>) {
+        if let Some(hub) = &self.hub {
+            return self.run_coupled(hub, interrupt, progress);
+        }
         let start = std::time::Instant::now();
         let sc = &self.scenario;
         let nc = self.points.len();
@@ -197,6 +211,7 @@ impl Simulation {
             newton_max: stepper.newton_max,
             newton_worst_residual_n: stepper.newton_worst_residual_n,
             wall_s: start.elapsed().as_secs_f64(),
+            states: Vec::new(),
         };
         (out, failure)
     }

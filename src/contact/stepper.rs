@@ -204,6 +204,7 @@ impl<'a> Stepper<'a> {
             newton_iterations: st.iterations,
             fz_momentum_n: mom_iso[2],
             fx_momentum_n: mom_iso[0],
+            hub: None,
             shear_force_n: shear,
             friction_power_w: friction_power,
         };
