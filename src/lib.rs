@@ -45,6 +45,7 @@
 #![allow(non_snake_case)]
 #![allow(clippy::needless_range_loop)]
 
+pub mod api;
 pub mod cli;
 pub mod contact;
 pub mod error;
@@ -59,6 +60,7 @@ pub mod output;
 pub mod road;
 pub mod rotation;
 pub mod scenario;
+pub mod sweep;
 pub mod units;
 pub mod wheel;
 

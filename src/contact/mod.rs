@@ -32,10 +32,13 @@
 
 pub mod budget;
 pub mod foh;
+pub mod friction;
+pub mod general;
 pub mod guards;
 pub mod history;
 pub mod law;
 pub mod newton;
+pub mod normal;
 pub mod patch_edge;
 mod points;
 pub mod preload;
@@ -43,6 +46,7 @@ mod prepare;
 pub mod residual;
 pub mod scenario;
 pub mod simulate;
+pub mod stability;
 pub mod stepper;
 
 pub use law::PenaltyLaw;
