@@ -45,6 +45,7 @@
 #![allow(non_snake_case)]
 #![allow(clippy::needless_range_loop)]
 
+pub mod api;
 pub mod cli;
 pub mod contact;
 pub mod error;
@@ -52,12 +53,14 @@ pub mod frequency;
 pub mod fsutil;
 pub mod fuzz;
 pub mod input;
+pub mod interrupt;
 pub mod linalg;
 pub mod modal_base;
 pub mod output;
 pub mod road;
 pub mod rotation;
 pub mod scenario;
+pub mod sweep;
 pub mod units;
 pub mod wheel;
 

@@ -14,4 +14,7 @@ mod fe_patch;
 mod spinning;
 mod hub_force;
 mod wheel;
+mod road_formats;
+mod exchange;
+mod sweep;
 mod docs;

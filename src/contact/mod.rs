@@ -35,6 +35,7 @@
 //!    balance on 3D bases, where it is exact at rest for any truncation and needs no K (the
 //!    rim reactions of a truncated base miss the truncated modes' static part).
 
+pub mod budget;
 pub mod coupled_foh;
 pub mod foh;
 pub mod friction;
@@ -46,6 +47,7 @@ mod coupled_run;
 pub mod law;
 pub mod newton;
 pub mod normal;
+pub mod patch_edge;
 mod points;
 pub mod preload;
 mod prepare;

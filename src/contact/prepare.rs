@@ -477,7 +477,7 @@ impl Simulation {
         } else {
             Some(super::hub::prepare_hub(&sc.source, &sc.hub, sc.duration_s, &base, &model, &damping, omega, &points, &statics.eta, &statics.forces_n, dt)?)
         };
-        Ok(Simulation {
+        let sim = Simulation {
             dirs,
             normal_mode: sc.contact.normal,
             laws,
@@ -514,6 +514,12 @@ impl Simulation {
             use_momentum,
             probe_rows: foh.output_rows(&probe_rows),
             foh,
-        })
+        };
+        // Before any step: the static patch must lie inside the contact points (issue 14,
+        // item 13), and the run's records must fit the memory limit (item 4; frames count
+        // with every DOF when the scenario asks for them: response.npz and the MCAP log).
+        super::patch_edge::check_static(&sim)?;
+        super::budget::check(&sim, sim.scenario.output.frame_rate_hz > 0.0)?;
+        Ok(sim)
     }
 }

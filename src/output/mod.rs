@@ -2,10 +2,13 @@
 //! rename), so an interrupted run never leaves a truncated file that looks complete.
 
 pub mod comfort;
+pub mod exchange;
 pub mod hub;
 pub mod frequency_plots;
 pub mod mcap;
+pub mod nvh_plots;
 pub mod plot;
+pub mod spectrum;
 mod table;
 
 pub use table::{write_csv, CsvTable};

@@ -21,6 +21,8 @@
 //! | `.erd` | UMTRI/ProVAL ERD text file (first channel) |
 //! | `.crg` | ASAM OpenCRG, text LRFI/LDFI or binary KRBI/KDBI (see [`crg`] for conventions) |
 //! | `.road.toml` | composed sections: flat, cleat, cosine bump, step, ISO 8608 random |
+//! | `.rdf` | Adams/TeimOrbit road: 2D road types, or a 3D shell of triangles (see [`rdf`]) |
+//! | `.obj` | Wavefront OBJ triangle mesh, Z up (see [`mesh`]) |
 //!
 //! **Lateral sign.** OpenCRG's `v` is positive to the *left* of the reference line; our `z` is
 //! positive to the *right*, so `z = −v` and `s = u − u_start`.
@@ -35,7 +37,10 @@ mod csv;
 mod erd;
 pub mod iri;
 pub mod iso8608;
+pub mod mesh;
+mod obj;
 pub mod plot;
+pub mod rdf;
 mod surface;
 mod text;
 
@@ -43,7 +48,7 @@ use std::path::{Path, PathBuf};
 
 pub use axis::Axis;
 pub use compose::{compose_road, parse_road_toml, RoadSpec, Section};
-pub use csv::{write_csv, write_csv_string};
+pub use csv::{round_trip, write_csv, write_csv_string};
 pub use surface::{Border, FootprintMode, Geometry, Profile, Road, Surface};
 
 /// Largest number of height values a reader accepts (checked from headers before allocating).
@@ -55,6 +60,9 @@ pub enum RoadError {
     /// The file could not be read.
     #[error("{}: {source}", .path.display())]
     Io { path: PathBuf, source: std::io::Error },
+    /// An output could not be written (a full disk, a missing directory): exit code 1.
+    #[error("{}: {source}", .path.display())]
+    Write { path: PathBuf, source: std::io::Error },
     /// Bad content at a line of a text file (1-based).
     #[error("{}:{line}: {message}", .path.display())]
     Line { path: PathBuf, line: usize, message: String },
@@ -97,6 +105,8 @@ enum Format {
     TwoColumn,
     Erd,
     Crg,
+    Rdf,
+    Obj,
 }
 
 fn road_format(path: &Path) -> Result<Format, RoadError> {
@@ -110,10 +120,12 @@ fn road_format(path: &Path) -> Result<Format, RoadError> {
         "txt" | "dat" | "prn" => Format::TwoColumn,
         "erd" => Format::Erd,
         "crg" => Format::Crg,
+        "rdf" => Format::Rdf,
+        "obj" => Format::Obj,
         _ => {
             return Err(RoadError::file(
                 path,
-                format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg or .road.toml)"),
+                format!("unknown road file extension '.{ext}' (expected .csv, .txt, .dat, .prn, .erd, .crg, .rdf, .obj or .road.toml)"),
             ))
         }
     })
@@ -135,6 +147,8 @@ pub fn parse_road(path: &Path, bytes: &[u8]) -> Result<Road, RoadError> {
         Format::Csv => csv::read_csv(path, text()?),
         Format::TwoColumn => text::read_two_column(path, text()?),
         Format::Erd => erd::read_erd(path, text()?),
+        Format::Rdf => rdf::read_rdf(path, text()?),
+        Format::Obj => obj::read_obj(path, text()?),
         Format::Crg => {
             if bytes.is_empty() {
                 return Err(RoadError::file(path, "empty file"));
