@@ -61,6 +61,10 @@ pub fn run(args: &[&str], dir: &Path) -> (i32, String, String) {
 
 /// `../shared` beside the checkout (the project's third-party reference data).
 pub fn shared_dir() -> PathBuf {
+    // $ROLLTYRE_SHARED for a checkout that does not sit beside shared/ (a git worktree).
+    if let Some(p) = std::env::var_os("ROLLTYRE_SHARED") {
+        return PathBuf::from(p);
+    }
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("shared")
 }
 

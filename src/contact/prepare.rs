@@ -333,10 +333,7 @@ impl Simulation {
             Some((g, _)) => g.h0(),
             None => foh.h0.clone(),
         };
-        let mut h_nn = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(i, j)]);
-        if let Some(gr) = g_res {
-            h_nn += gr;
-        }
+        let h_nn = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(i, j)]);
         let k_normal: Vec<f64> = (0..nc)
             .map(|i| {
                 let l = laws.as_ref().map(|l| l[i]).unwrap_or(law);
@@ -350,7 +347,12 @@ impl Simulation {
                 }
             })
             .collect();
-        let rho_n = stability::rho(&k_normal, &h_nn);
+        // The residual flexibility is static: in series with the penalty it softens the spring
+        // that the dynamic part H₀ sees (stability::rho_series).
+        let rho_n = match g_res {
+            Some(gr) => stability::rho_series(&k_normal, gr, &h_nn),
+            None => stability::rho(&k_normal, &h_nn),
+        };
         let k_tread: Vec<f64> = match (fr.tread_stiffness_n_per_m3, &areas) {
             (Some(k), Some(a)) => a.iter().map(|a| k * a).collect(),
             _ => vec![fr.tread_stiffness_n_per_m; nc],

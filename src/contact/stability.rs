@@ -38,6 +38,26 @@ pub fn rho(k: &[f64], h: &Mat<f64>) -> f64 {
     }
 }
 
+/// λ_max of `K_eff · h` for the penalty `K = diag(k)` in series with a static compliance `g`
+/// (the residual flexibility): `K_eff = (K⁻¹ + g)⁻¹`. The step's Newton solve
+/// `F = K (δ − (H₀ + g) F)` is the same as `F = K_eff (δ − H₀ F)`, so the bound holds on
+/// `K_eff H₀`. With `S = diag(√k)`, `K_eff H₀` is similar to `(I + S g S)⁻¹ S H₀ S`.
+pub fn rho_series(k: &[f64], g: &Mat<f64>, h: &Mat<f64>) -> f64 {
+    let n = k.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let s: Vec<f64> = k.iter().map(|v| v.max(0.0).sqrt()).collect();
+    let a = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } + s[i] * g[(i, j)] * s[j]);
+    let b = Mat::from_fn(n, n, |i, j| s[i] * h[(i, j)] * s[j]);
+    use faer::linalg::solvers::Solve;
+    let c = a.partial_piv_lu().solve(&b);
+    match c.eigenvalues() {
+        Ok(v) => v.iter().map(|z| z.norm()).fold(0.0, f64::max),
+        Err(_) => (0..n).map(|i| (0..n).map(|j| c[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max),
+    }
+}
+
 /// The contact resonance of a penalty spring with ratio ρ at step Δt, Hz.
 pub fn contact_resonance_hz(rho: f64, dt_s: f64) -> f64 {
     (6.0 * rho).sqrt() / (std::f64::consts::TAU * dt_s)
@@ -56,4 +76,28 @@ pub struct Stability {
     pub rho_tangential: f64,
     /// The normal penalty's contact resonance, Hz.
     pub contact_resonance_hz: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_static_compliance_in_series_softens_the_penalty_as_two_springs_in_series() {
+        // One point: k = 4e6 N/m in series with g = 1e-6 m/N is k_eff = 1/(1/k + g) = 8e5 N/m;
+        // with h = 1e-6 m/N, ρ = 0.8.
+        let h = Mat::from_fn(1, 1, |_, _| 1e-6);
+        let g = Mat::from_fn(1, 1, |_, _| 1e-6);
+        let got = rho_series(&[4e6], &g, &h);
+        assert!((got - 0.8).abs() < 1e-12, "got {got}, expected 0.8");
+        // Two uncoupled points: the larger of the two springs' ratios.
+        let h2 = Mat::from_fn(2, 2, |i, j| if i == j { [1e-6, 2e-6][i] } else { 0.0 });
+        let g2 = Mat::from_fn(2, 2, |i, j| if i == j { [1e-6, 0.0][i] } else { 0.0 });
+        let got = rho_series(&[4e6, 1e6], &g2, &h2);
+        let expected = f64::max(0.8, 2.0);
+        assert!((got - expected).abs() < 1e-12, "got {got}, expected {expected}");
+        // No compliance: the plain ratio.
+        let z = Mat::<f64>::zeros(2, 2);
+        assert!((rho_series(&[4e6, 1e6], &z, &h2) - rho(&[4e6, 1e6], &h2)).abs() < 1e-12);
+    }
 }
