@@ -175,6 +175,7 @@ impl Simulation {
         let out = RunOutput {
             records,
             forces,
+            shear: Vec::new(),
             frames,
             probes,
             cut_short_at_s: cut,

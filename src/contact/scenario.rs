@@ -297,10 +297,6 @@ fn one() -> f64 {
     1.0
 }
 
-fn yes() -> bool {
-    true
-}
-
 /// `output.mcap`: off, on (`run.mcap`), or a file name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
