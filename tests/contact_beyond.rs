@@ -27,7 +27,6 @@ fn rms_about_mean(x: &[f64]) -> f64 {
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn friction_off_and_the_prescribed_free_rolling_spin_reproduce_the_frictionless_run_exactly() {
     // The default scenario (ISO 8608 road), short: mu = 0 and spin = "prescribed" at its
     // default are today's run, bit for bit.
@@ -66,7 +65,6 @@ fn write_profile(dir: &TempDir, name: &str, len: f64, ds: f64, h: impl Fn(f64) -
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn on_a_uniform_slope_the_frictionless_hub_force_leans_back_by_the_slope() {
     // Standing on a plane h = a·s, frictionless: the contact force is along the normal
     // (−a, 1)/√(1+a²) at every point, so the hub force has Fx/Fz = −a exactly, whatever
@@ -110,7 +108,6 @@ fn a_locked_wheel_on_a_moving_road_slides_at_minus_mu() {
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn driving_and_braking_give_an_antisymmetric_slip_curve_that_saturates_at_mu_fz() {
     // Prescribed spin Ω = −(1 + κ) v / r (κ > 0 drives, κ < 0 brakes), μ = 1.
     let v = 30.0 / 3.6;
@@ -138,7 +135,6 @@ fn driving_and_braking_give_an_antisymmetric_slip_curve_that_saturates_at_mu_fz(
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
     let common = ["speed_kmh=60", BUMP, "duration_s=0.12", "contact.friction.mu=0.8", "contact.normal=\"road\""];
     let run = |solver: &str| {
@@ -159,37 +155,52 @@ fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn a_penalty_beyond_the_stability_bound_is_refused_and_the_bound_is_where_the_step_chatters() {
     let s = sim(&["duration_s=0.001"]);
     let rho = s.stability.rho_normal;
     let k = s.law.stiffness;
-    // ρ is linear in the penalty: the bound is at k·2/ρ.
-    let k_bound = k * 2.0 / rho;
+    // ρ is linear in the penalty: the bound is at k·ρ_limit/ρ.
+    let limit = rolltyre::contact::stability::RHO_LIMIT;
+    let k_bound = k * limit / rho;
     eprintln!("default: ρ = {rho:.4} at k = {k:e} N/m, bound at k = {k_bound:.3e} N/m, contact resonance {:.0} Hz", s.stability.contact_resonance_hz);
-    assert!(rho < 2.0, "the default scenario must be inside the bound (ρ = {rho})");
+    assert!(rho < limit, "the default scenario must be inside the bound (ρ = {rho})");
+    // The Green's-function path measures the same Nyquist compliance (Σ (−1)ʲ h_j).
+    let g = sim(&["duration_s=0.001", "solver=\"green\""]);
+    let rel = (g.stability.rho_normal - rho).abs() / rho;
+    assert!(rel < 0.01, "ρ from the Green's functions {} vs the modal hold {rho} ({:.2} %)", g.stability.rho_normal, 100.0 * rel);
     // Refused before any step, naming the field and a sample rate that works.
     let dir = TempDir::new("stability");
     let set = format!("contact.stiffness_n_per_m={:e}", 1.5 * k_bound);
     let (code, _out, err) = util::run(&["simulate", "--set", &set, "--set", "duration_s=0.01"], dir.path());
     assert_eq!(code, 2, "{err}");
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let errors: Vec<&str> = err.lines().filter(|l| !l.starts_with("rolltyre: warning")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
     assert!(err.contains("contact.stiffness_n_per_m") && err.contains("sample_rate_hz ≥"), "{err}");
     let rate: f64 = err.split("sample_rate_hz ≥ ").nth(1).unwrap().split(|c: char| !c.is_ascii_digit()).next().unwrap().parse().unwrap();
-    // At that rate the same stiffness is accepted and stays bounded over the bump.
+    // Over the bump (crossed at about 0.12 s at 60 km/h) the static load is 3500 N; a
+    // chattering step throws tens of kN at it.
+    let peak = |sets: &[&str]| {
+        let mut all = vec![BUMP, "duration_s=0.2"];
+        all.extend_from_slice(sets);
+        let s = sim(&all);
+        let r = s.run(None, |_| {}).map(|o| o.records).unwrap_or_default();
+        r.iter().map(|x| x.contact_force_n).fold(0.0, f64::max)
+    };
+    // At the suggested rate the same stiffness is accepted and stays bounded.
     let rate_set = format!("sample_rate_hz={rate}");
-    let ok = sim(&[&set, &rate_set, BUMP, "duration_s=0.1"]);
-    assert!(ok.stability.rho_normal < 2.0);
-    let peak = records(&ok).iter().map(|x| x.contact_force_n).fold(0.0, f64::max);
-    assert!(peak < 3.0 * 3500.0, "peak contact force {peak} N at {rate} Hz");
-    // The bound is real: with the check off, 1.2× beyond it the step chatters and the run is
-    // stopped by its guards; 0.8× inside it runs.
-    let over = format!("contact.stiffness_n_per_m={:e}", 1.2 * k_bound);
+    let ok = sim(&[&set, &rate_set, "duration_s=0.001"]);
+    assert!(ok.stability.rho_normal < limit, "ρ = {} at {rate} Hz", ok.stability.rho_normal);
+    let p_rate = peak(&[&set, &rate_set]);
+    // The bound is real: with the check off, 2× beyond it the step chatters; 0.8× inside it
+    // the bump gives a physical peak (a few hundred N above the load).
+    let over = format!("contact.stiffness_n_per_m={:e}", 2.0 * k_bound);
     let under = format!("contact.stiffness_n_per_m={:e}", 0.8 * k_bound);
-    let bad = sim(&[&over, BUMP, "duration_s=0.1", "contact.stability_check=false"]);
-    assert!(bad.run(None, |_| {}).is_err(), "1.2 × the bound did not blow up");
-    let good = sim(&[&under, BUMP, "duration_s=0.1", "contact.stability_check=false"]);
-    assert!(good.run(None, |_| {}).is_ok(), "0.8 × the bound failed");
+    let p_over = peak(&[&over, "contact.stability_check=false"]);
+    let p_under = peak(&[&under, "contact.stability_check=false"]);
+    eprintln!("peak contact force over the bump: {p_under:.0} N at 0.8 × the bound, {p_over:.0} N at 2 ×, {p_rate:.0} N at 1.5 × and {rate} Hz");
+    assert!(p_over > 3.0 * 3500.0, "2 × the bound did not chatter: peak {p_over} N");
+    assert!(p_under < 2.0 * 3500.0, "0.8 × the bound chattered: peak {p_under} N");
+    assert!(p_rate < 2.0 * 3500.0, "1.5 × the bound at the suggested {rate} Hz: peak {p_rate} N");
 }
 
 /// A scenario from its text (top-level fields, then `[contact]` lines), for model files.
@@ -199,7 +210,6 @@ fn scenario_text(text: &str, sets: &[&str]) -> Simulation {
 }
 
 #[test]
-#[ignore = "written but not yet run to completion: the session ended on a machine at load 18 (see docs/contact.md)"]
 fn a_penalty_per_unit_area_keeps_the_tyre_when_the_patch_is_refined() {
     // The ring on its foundation meshed with 200 and with 400 elements (the window then holds
     // twice the points), pressed to the same hub height: with a penalty per point the doubled

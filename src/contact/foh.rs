@@ -218,6 +218,19 @@ impl FohModal {
         Ok(FohModal { dt_s: dt, m, nc, lambda, weight, e, w0, w1, vb, w2t, cv, e_re, e_im, h0, v, vinv })
     }
 
+    /// The patch's compliance to forces that alternate in sign every step (the Nyquist
+    /// frequency, where a contact step chatters): for `F_n = (−1)ⁿ F̂` the steady response is
+    /// `u_n = (−1)ⁿ H₋₁ F̂` with, from the hold step,
+    /// `H₋₁ = Re(C V diag((β₁ − β₀)/(1 + E)) V⁻¹B)` (Nc × Nc), m/N. For a free mass m,
+    /// `H₋₁ = −Δt²/(12 m) = −H₀/2`.
+    pub fn nyquist_compliance(&self) -> Mat<f64> {
+        let n = self.n_states();
+        let d: Vec<c64> = (0..n).map(|k| c64::new(1.0, 0.0) / (c64::new(1.0, 0.0) + self.e[k])).collect();
+        Mat::from_fn(self.nc, self.nc, |i, j| {
+            (0..n).map(|k| (self.cv.get(i, k) * (self.w1.get(k, j) - self.w0.get(k, j)) * d[k]).re).sum()
+        })
+    }
+
     /// Number of kept complex states (m for an underdamped model; see the module doc).
     pub fn n_states(&self) -> usize {
         self.lambda.len()

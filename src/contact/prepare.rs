@@ -329,11 +329,18 @@ impl Simulation {
             probe_rows.push(foh.state_row(&q));
         }
         // The step's stability bound (DESIGN.md §7a), before any step.
-        let h0_step = match &green {
-            Some((g, _)) => g.h0(),
-            None => foh.h0.clone(),
+        // The step's stability bound (contact/stability.rs), before any step: the patch's
+        // compliance at the Nyquist frequency, where the step chatters, per force block.
+        let h_nyq = match &green {
+            Some((g, _)) => g.nyquist_compliance(),
+            None => foh.nyquist_compliance(),
         };
-        let h_nn = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(i, j)]);
+        let block = |b: usize| faer::Mat::from_fn(nc, nc, |i, j| h_nyq[(b * nc + i, b * nc + j)]);
+        let mut h_nn = block(0);
+        // The residual flexibility is static: it acts at the Nyquist frequency too.
+        if let Some(gr) = g_res {
+            h_nn += gr;
+        }
         let k_normal: Vec<f64> = (0..nc)
             .map(|i| {
                 let l = laws.as_ref().map(|l| l[i]).unwrap_or(law);
@@ -347,19 +354,13 @@ impl Simulation {
                 }
             })
             .collect();
-        // The residual flexibility is static: in series with the penalty it softens the spring
-        // that the dynamic part H₀ sees (stability::rho_series).
-        let rho_n = match g_res {
-            Some(gr) => stability::rho_series(&k_normal, gr, &h_nn),
-            None => stability::rho(&k_normal, &h_nn),
-        };
+        let rho_n = stability::rho(&k_normal, &h_nn);
         let k_tread: Vec<f64> = match (fr.tread_stiffness_n_per_m3, &areas) {
             (Some(k), Some(a)) => a.iter().map(|a| k * a).collect(),
             _ => vec![fr.tread_stiffness_n_per_m; nc],
         };
         let rho_t = if friction {
-            let h_xx = faer::Mat::from_fn(nc, nc, |i, j| h0_step[(nc + i, nc + j)]);
-            stability::rho(&k_tread, &h_xx)
+            (1..dirs).map(|b| stability::rho(&k_tread, &block(b))).fold(0.0, f64::max)
         } else {
             0.0
         };

@@ -1,61 +1,58 @@
 //! The contact step's stability bound, checked before the run (DESIGN.md §7a).
 //!
 //! The step holds the force linear over Δt and solves it implicitly at the step's end:
-//! `u_{n+1} = r_{n+1} + H₀ F_{n+1}`. For a penalty of tangent stiffness k' this is a
-//! linear-acceleration scheme (Newmark β = 1/6, γ = 1/2) on the contact spring: for a free
-//! mass m, `H₀ = Δt²/(6m)`, and the scheme is stable while `ω_c Δt < √12`, i.e. while
+//! `u_{n+1} = r_{n+1} + H₀ F_{n+1}`. A penalty contact chatters in the period-2 mode, the
+//! force alternating in sign every step. Linearised about the static state (`δF = −K' δu`,
+//! `K' = diag(k'_i)` the law's tangent stiffness at each point), that mode exists when
+//! `F̂ = −K' H₋₁ F̂`, with `H₋₁` the patch's compliance to forces alternating every step
+//! ([`crate::contact::foh::FohModal::nyquist_compliance`]; `Σ_j (−1)ʲ h_j` from the Green's
+//! functions). The step is stable while
 //!
 //! ```text
-//! ρ = λ_max(K' H₀) < 2,        K' = diag(k'_i)
+//! ρ = 2 · max Re λ(−K' H₋₁) < 2     (linear, every point in contact)
 //! ```
 //!
-//! (k'_i the law's largest tangent stiffness at point i: the penalty for γ = 1, and for
-//! friction the tread stiffness, checked on the tangential block of H₀). Beyond it the contact
-//! spring chatters and the forces grow without bound (the run's guards stop it). Below it the
-//! spring still has a contact resonance near `f_c ≈ √(6ρ)/(2πΔt)`, non-physical where it lies
-//! among the kept modes. `H₀` scales as Δt², so a rate `f_s √(ρ / ρ_safe)` brings ρ to ρ_safe.
+//! For a free mass m, `H₋₁ = −Δt²/(12 m) = −H₀/2` and this is the linear-acceleration
+//! scheme's bound `ω_c Δt < √12` (ρ = λ(K' H₀) there). On a flexible tyre `H₋₁` is not `−H₀/2`:
+//! the stiffness-dominated high modes add a positive (static-like) part and the inertia a
+//! negative one; a static compliance in series with the penalty (the residual flexibility)
+//! adds to `H₋₁` and raises the bound. Friction is checked the same way with the tread
+//! stiffness on the tangential blocks. The unilateral contact is not linear: a point that
+//! leaves contact and comes back every other step is a period-2 orbit of its own, and over a
+//! bump the step chatters from ρ ≈ 1 (see [`RHO_LIMIT`] for the measurements), so the check
+//! refuses ρ ≥ [`RHO_LIMIT`]. Beyond the bound the contact spring chatters (forces of
+//! tens of kN over a 1 mm bump, limited only by contact loss). Below it the spring still has
+//! a contact resonance near `f_c ≈ √(6ρ)/(2πΔt)` (exact for the mass), non-physical where it
+//! lies among the kept modes. `H₋₁` scales about as Δt², so a rate `f_s √(ρ / ρ_safe)` brings
+//! ρ to about ρ_safe.
 
 use faer::Mat;
 
-/// The scheme's bound on ρ = λ_max(K' H₀).
-pub const RHO_LIMIT: f64 = 2.0;
+/// The bound the check enforces on ρ: the linear bound 2 holds for a patch that stays in
+/// contact; points entering and leaving contact (a bump, a cleat) chatter from about half of
+/// it (measured on the default ring over a 1 mm bump at 60 km/h: ρ = 1.11 runs and 1.26
+/// chatters at 20 kHz, 0.83 runs and 0.98 chatters at 40 kHz), so the check keeps a margin
+/// below that.
+pub const RHO_LIMIT: f64 = 0.8;
 /// The margin a suggested sample rate aims for.
-pub const RHO_SAFE: f64 = 1.0;
+pub const RHO_SAFE: f64 = 0.4;
 
-/// λ_max of `diag(k) · h` (the largest modulus of its eigenvalues), computed as the spectrum
-/// of the similar `diag(√k) h diag(√k)`.
-pub fn rho(k: &[f64], h: &Mat<f64>) -> f64 {
+/// ρ = 2 · max Re λ(−diag(k) · h₋₁) for the Nyquist compliance `h₋₁`, computed on the similar
+/// `−diag(√k) h₋₁ diag(√k)`; 0 when no eigenvalue has a positive real part (a patch that is
+/// stiffness-dominated at the Nyquist frequency cannot chatter).
+pub fn rho(k: &[f64], h_nyquist: &Mat<f64>) -> f64 {
     let n = k.len();
     if n == 0 {
         return 0.0;
     }
     let s: Vec<f64> = k.iter().map(|v| v.max(0.0).sqrt()).collect();
-    let a = Mat::from_fn(n, n, |i, j| s[i] * h[(i, j)] * s[j]);
-    match a.eigenvalues() {
-        Ok(v) => v.iter().map(|z| z.norm()).fold(0.0, f64::max),
+    let a = Mat::from_fn(n, n, |i, j| -s[i] * h_nyquist[(i, j)] * s[j]);
+    let lmax = match a.eigenvalues() {
+        Ok(v) => v.iter().map(|z| z.re).fold(0.0, f64::max),
         // Fall back on a bound: the largest row sum.
         Err(_) => (0..n).map(|i| (0..n).map(|j| a[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max),
-    }
-}
-
-/// λ_max of `K_eff · h` for the penalty `K = diag(k)` in series with a static compliance `g`
-/// (the residual flexibility): `K_eff = (K⁻¹ + g)⁻¹`. The step's Newton solve
-/// `F = K (δ − (H₀ + g) F)` is the same as `F = K_eff (δ − H₀ F)`, so the bound holds on
-/// `K_eff H₀`. With `S = diag(√k)`, `K_eff H₀` is similar to `(I + S g S)⁻¹ S H₀ S`.
-pub fn rho_series(k: &[f64], g: &Mat<f64>, h: &Mat<f64>) -> f64 {
-    let n = k.len();
-    if n == 0 {
-        return 0.0;
-    }
-    let s: Vec<f64> = k.iter().map(|v| v.max(0.0).sqrt()).collect();
-    let a = Mat::from_fn(n, n, |i, j| if i == j { 1.0 } else { 0.0 } + s[i] * g[(i, j)] * s[j]);
-    let b = Mat::from_fn(n, n, |i, j| s[i] * h[(i, j)] * s[j]);
-    use faer::linalg::solvers::Solve;
-    let c = a.partial_piv_lu().solve(&b);
-    match c.eigenvalues() {
-        Ok(v) => v.iter().map(|z| z.norm()).fold(0.0, f64::max),
-        Err(_) => (0..n).map(|i| (0..n).map(|j| c[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max),
-    }
+    };
+    2.0 * lmax
 }
 
 /// The contact resonance of a penalty spring with ratio ρ at step Δt, Hz.
@@ -83,21 +80,20 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_static_compliance_in_series_softens_the_penalty_as_two_springs_in_series() {
-        // One point: k = 4e6 N/m in series with g = 1e-6 m/N is k_eff = 1/(1/k + g) = 8e5 N/m;
-        // with h = 1e-6 m/N, ρ = 0.8.
-        let h = Mat::from_fn(1, 1, |_, _| 1e-6);
-        let g = Mat::from_fn(1, 1, |_, _| 1e-6);
-        let got = rho_series(&[4e6], &g, &h);
+    fn on_a_free_mass_the_bound_is_the_linear_acceleration_schemes() {
+        // A mass m: H₋₁ = −Δt²/(12 m); ρ = k Δt²/(6 m), the bound ρ < 2 is ω Δt < √12.
+        let (m, dt, k) = (2.0, 1e-4, 3e7);
+        let h = Mat::from_fn(1, 1, |_, _| -dt * dt / (12.0 * m));
+        let got = rho(&[k], &h);
+        let expected = k * dt * dt / (6.0 * m);
+        assert!((got - expected).abs() < 1e-12 * expected, "got {got}, expected {expected}");
+        // A static spring in series (compliance c ≥ Δt²/(12 m)) removes the chatter mode.
+        let c = dt * dt / (12.0 * m);
+        let hs = Mat::from_fn(1, 1, |_, _| -dt * dt / (12.0 * m) + 1.5 * c);
+        assert_eq!(rho(&[k], &hs), 0.0);
+        // Two uncoupled points: the larger ratio.
+        let h2 = Mat::from_fn(2, 2, |i, j| if i == j { [-1e-9, -4e-9][i] } else { 0.0 });
+        let got = rho(&[1e8, 1e8], &h2);
         assert!((got - 0.8).abs() < 1e-12, "got {got}, expected 0.8");
-        // Two uncoupled points: the larger of the two springs' ratios.
-        let h2 = Mat::from_fn(2, 2, |i, j| if i == j { [1e-6, 2e-6][i] } else { 0.0 });
-        let g2 = Mat::from_fn(2, 2, |i, j| if i == j { [1e-6, 0.0][i] } else { 0.0 });
-        let got = rho_series(&[4e6, 1e6], &g2, &h2);
-        let expected = f64::max(0.8, 2.0);
-        assert!((got - expected).abs() < 1e-12, "got {got}, expected {expected}");
-        // No compliance: the plain ratio.
-        let z = Mat::<f64>::zeros(2, 2);
-        assert!((rho_series(&[4e6, 1e6], &z, &h2) - rho(&[4e6, 1e6], &h2)).abs() < 1e-12);
     }
 }

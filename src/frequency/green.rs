@@ -169,6 +169,15 @@ impl GreenFunctions {
         Mat::from_fn(self.n_points, self.n_points, |a, b| self.h(0, a, b))
     }
 
+    /// The compliance to forces alternating in sign every step, `Σ_j (−1)ʲ h_j` (Nc × Nc), m/N:
+    /// the same quantity as [`crate::contact::foh::FohModal::nyquist_compliance`] from the
+    /// Green's functions (their kept length).
+    pub fn nyquist_compliance(&self) -> Mat<f64> {
+        Mat::from_fn(self.n_points, self.n_points, |a, b| {
+            (0..self.len).map(|j| if j % 2 == 0 { self.h(j, a, b) } else { -self.h(j, a, b) }).sum()
+        })
+    }
+
     /// Direct convolution `u_n = Σ_j h_j F_{n−j}` (zero force before n = 0): `forces[n][b]`,
     /// returns `u[n][a]`. O(n² Nc² ) — the slow oracle for the contact stage's fast paths.
     pub fn convolve(&self, forces: &[Vec<f64>]) -> Vec<Vec<f64>> {
