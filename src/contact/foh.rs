@@ -261,6 +261,8 @@ impl FohModal {
         let h0 = Mat::from_fn(n_out, n_in, |i, j| (0..n).map(|k| (cv.get(i, k) * w1.get(k, j)).re).sum());
         let (e_re, e_im) = (e.iter().map(|z| z.re).collect(), e.iter().map(|z| z.im).collect());
         Ok(FohModal { dt_s: dt, m: nfull / 2, nc: n_in, lambda, weight, e, w0, w1, vb, w2t, cv, e_re, e_im, h0, v, vinv })
+    }
+
     /// The patch's compliance to forces that alternate in sign every step (the Nyquist
     /// frequency, where a contact step chatters): for `F_n = (−1)ⁿ F̂` the steady response is
     /// `u_n = (−1)ⁿ H₋₁ F̂` with, from the hold step,
