@@ -161,9 +161,9 @@ fn steady_rolling_resistance_power_equals_the_dissipation_of_the_response() {
     // plus the contact forces' work on the patch material's tangential displacement u_x
     // (|Ω| Σ F u_x: second order, so not in the linear rim moment; 7 % of the total at 60 km/h),
     // equals what the damping dissipates in the response.
-    for (damping, speed) in [("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0)]
     // (A β-only case at 100 km/h failed this 2 % balance in the last full run; its numbers were
-    // not read before the session ended: issue 16 follow-up.) {
+    // not read before the session ended: issue 16 follow-up.)
+    for (damping, speed) in [("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0)] {
         let top = format!(
             "damping = {damping}\nspeed_kmh = {speed}\nload_n = 3500.0\nduration_s = 0.005\nsample_rate_hz = 20000.0\n\
              road = {{ spacing_m = 0.002, lead_in_m = 0.5, section = [{{ kind = \"flat\", length_m = 5.0 }}] }}"

@@ -235,7 +235,7 @@ mod tests {
         let r = quartic_roots(&p);
         for (z, w) in [(z1, w1), (z2, w2)] {
             let expect = (-z * w, w * (1.0 - z * z).sqrt());
-            let best = r.iter().map(|x| ((x.0 - expect.0).hypot(x.1 - expect.1))).fold(f64::INFINITY, f64::min);
+            let best = r.iter().map(|x| (x.0 - expect.0).hypot(x.1 - expect.1)).fold(f64::INFINITY, f64::min);
             assert!(best < 1e-10 * w, "root {expect:?} not found in {r:?} (closest {best:e})");
         }
     }
