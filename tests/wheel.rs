@@ -112,7 +112,7 @@ fn prescribed_slow_hub_lowering_adds_the_static_stiffness_times_the_travel() {
     let k = s.model.matrices(s.omega_rad_per_s).K;
     let ground: Vec<f64> = (0..s.points.len()).map(|i| -s.points.y_m[i]).collect();
     let mut newton = Newton::new(s.points.len(), 1e-9, 50);
-    let st = solve_static(&k, &s.points.rows, None, &ground, &s.law, Target::HubHeight(s.statics.hub_height_m - 0.0005), &mut newton).unwrap();
+    let st = solve_static(&k, &s.points.rows, None, &ground, &s.law, s.laws.as_deref(), Target::HubHeight(s.statics.hub_height_m - 0.0005), &mut newton).unwrap();
     let kt = static_vertical_stiffness(&s);
     println!("settled contact force {mean:.3} N; static solve at the lowered hub {:.3} N (static {:.3} N, tangent k_t·Δy = {:.2} N)", st.total_n, s.statics.total_n, kt * 0.0005);
     let df = st.total_n - s.statics.total_n;
