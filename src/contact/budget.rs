@@ -28,7 +28,9 @@ pub fn check(sim: &Simulation, npz: bool) -> Result<(), ContactError> {
     let sc = &sim.scenario;
     let steps = sim.n_steps as u64;
     let frames = if sc.output.frame_rate_hz > 0.0 { (sc.duration_s * sc.output.frame_rate_hz).ceil() as u64 + 1 } else { 0 };
-    let (points, probes) = (sim.points.len() as u64, sc.output.probes.len() as u64);
+    // The normal force of every point, and with friction or road normals its tangential
+    // blocks too (the shear record).
+    let (points, probes) = ((sim.points.len() * sim.dirs) as u64, sc.output.probes.len() as u64);
     let bytes = record_bytes(steps, points, probes, frames, sim.base.n_modes() as u64, sim.base.n_dofs() as u64, npz);
     if bytes <= MAX_RECORD_BYTES {
         return Ok(());
@@ -62,7 +64,8 @@ mod tests {
         let forces = 32_793_440_000u64;
         assert_eq!(b, forces + steps * std::mem::size_of::<HubRecord>() as u64, "got {b}");
         assert!(b > MAX_RECORD_BYTES);
-        // the default scenario: 1 s at 20 kHz
-        assert!(record_bytes(20000, 41, 0, 0, 100, 600, false) < 10_000_000);
+        // the default scenario: 1 s at 20 kHz, a few tens of MB
+        let d = record_bytes(20000, 41, 0, 0, 100, 600, false);
+        assert!(d < 50_000_000, "default run: {d} bytes (a record is {} bytes)", std::mem::size_of::<HubRecord>());
     }
 }
