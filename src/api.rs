@@ -225,12 +225,7 @@ pub fn frf(r: &FrfRequest) -> Result<FrfResult, Error> {
         ),
     };
     let resp: Vec<(Probe, Direction)> = if r.respond.trim() == "all" {
-        let line = s.base.lines.first().ok_or_else(|| Error::Usage("the model has no circumferential line".into()))?;
-        line.nodes
-            .iter()
-            .map(|&n| Probe::along(&s.base, n, dir).map(|p| (p, dir)))
-            .collect::<Result<_, _>>()
-            .map_err(|e| Error::Usage(format!("--respond all: {e}")))?
+        Probe::around_first_line(&s.base, dir).map_err(Error::Usage)?
     } else {
         r.respond.split(',').map(|t| parse_probe_spec(&s.base, "--respond", t.trim()).map_err(Error::Usage)).collect::<Result<_, _>>()?
     };

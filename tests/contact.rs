@@ -12,12 +12,11 @@ use rolltyre::modal_base::{load_model, Damping, DofKind};
 use rolltyre::rotation::{DerivativeMethod, Formulation, RotatingModel};
 
 fn sim(sets: &[&str]) -> Simulation {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Simulation::prepare(Scenario::default_with(&sets).unwrap()).unwrap()
+    util::default_sim(sets)
 }
 
 fn records(s: &Simulation) -> Vec<HubRecord> {
-    s.run(None, |_| {}).unwrap().records
+    util::records(s)
 }
 
 const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";

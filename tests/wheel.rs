@@ -13,8 +13,7 @@ use rolltyre::road::FootprintMode;
 use rolltyre::wheel::{HubCoord, HubSpec};
 
 fn sim(sets: &[&str]) -> Simulation {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Simulation::prepare(Scenario::default_with(&sets).unwrap()).unwrap()
+    util::default_sim(sets)
 }
 
 fn run(s: &Simulation) -> RunOutput {

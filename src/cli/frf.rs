@@ -154,12 +154,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
     };
     let all = a.respond.trim() == "all" || a.at_freq_hz.is_some();
     let resp: Vec<(Probe, Direction)> = if all {
-        let line = s.base.lines.first().ok_or_else(|| Error::Usage("the model has no circumferential line".into()))?;
-        line.nodes
-            .iter()
-            .map(|&n| Probe::along(&s.base, n, dir).map(|p| (p, dir)))
-            .collect::<Result<_, _>>()
-            .map_err(|e| Error::Usage(format!("--respond all: {e}")))?
+        Probe::around_first_line(&s.base, dir).map_err(Error::Usage)?
     } else {
         a.respond.split(',').map(|t| parse_probe(&s.base, "--respond", t.trim())).collect::<Result<_, _>>()?
     };

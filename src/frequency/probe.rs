@@ -121,6 +121,16 @@ impl Probe {
         Probe::vector(base, node, dir.unit_vector(base, node), dir.as_str())
     }
 
+    /// Every node of the base's first circumferential line, along `dir` (`--respond all`).
+    pub fn around_first_line(base: &ModalBase, dir: Direction) -> Result<Vec<(Probe, Direction)>, String> {
+        let line = base.lines.first().ok_or_else(|| "the model has no circumferential line".to_string())?;
+        line.nodes
+            .iter()
+            .map(|&n| Probe::along(base, n, dir).map(|p| (p, dir)))
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("--respond all: {e}"))
+    }
+
     /// A single DOF (row of Φ).
     pub fn dof(base: &ModalBase, row: usize) -> Result<Probe, FrequencyError> {
         let d = base.dofs.get(row).ok_or_else(|| FrequencyError::Invalid(format!("DOF {row} out of range (0..{})", base.n_dofs())))?;
