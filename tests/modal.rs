@@ -157,7 +157,7 @@ fn validate_refuses_a_non_finite_contact_normal_naming_the_node() {
     base.contact[7].normal[1] = f64::NAN;
     let node = base.contact[7].node;
     let e = base.validate(1e-9).unwrap_err().to_string();
-    assert!(e.contains(&format!("node {node}")) && e.contains("non-finite normal"), "{e}");
+    assert!(e.contains(&format!("node {node}")) && e.contains("normal") && e.contains("not finite"), "{e}");
     base.contact[7].normal = [f64::INFINITY, 0.0, 0.0];
     assert!(base.validate(1e-9).is_err());
 }

@@ -7,7 +7,6 @@ use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
 use rolltyre::contact::newton::Newton;
 use rolltyre::contact::preload::{solve_static, Target};
-use rolltyre::contact::scenario::Scenario;
 use rolltyre::contact::simulate::{HubRecord, RunOutput, Simulation};
 use rolltyre::road::FootprintMode;
 use rolltyre::wheel::{HubCoord, HubSpec};
@@ -74,7 +73,7 @@ fn wave_road(height_m: f64, length_m: f64) -> String {
 fn long_slow_road_wave_is_followed_by_the_hub_at_the_static_load() {
     // 30 mm over 40 m at 30 km/h: 0.21 Hz, far below the body mode (about 1.3 Hz).
     let road = wave_road(0.03, 40.0);
-    let s = sim(&["speed_kmh=30", &road, "duration_s=5.0", "sample_rate_hz=8000", "hub.kind=\"quarter_car\""]);
+    let s = sim(&["speed_kmh=30", &road, "duration_s=5.0", "sample_rate_hz=10000", "hub.kind=\"quarter_car\""]);
     let r = run(&s).records;
     let load = s.statics.total_n;
     let mut worst_f = 0.0f64;

@@ -3,9 +3,9 @@
 //! ([`CoupledFoh`]), the initial state, and the output rows (hub wrench, momentum balance, hub
 //! and sprung-mass motion, suspension force).
 //!
-//! The hub wrench is the rim reaction `R η + β_R R η̇` plus, because the mass-proportional
-//! damping `α_R M` of the rim-fixed base acts on the tyre's motion relative to the rim and so
-//! reacts on the rim, `α_R Γᵀ η̇`; its check is the momentum balance of the tyre,
+//! The hub wrench is the rim reaction of a fixed hub, `R η + Ω² R_G1 η + (β_R R + α_R Γ)(η̇ +
+//! Ω P_d η)` (the material damping on the body-frame rate reacts on the rim; docs/reference-state.md);
+//! its check is the momentum balance of the tyre,
 //! `Σ F n − Γᵀ η̈ − m_t ä` (ä the rim's acceleration).
 //!
 //! Approximations: the road is looked up at the nominal hub position `s₀ + v t` plus a
@@ -161,17 +161,19 @@ pub fn prepare_hub(
     };
     let mut q_rows: Vec<Vec<f64>> = vec![vec![0.0; n_x]; N_ROWS];
     let mut d_rows: Vec<Vec<f64>> = vec![vec![0.0; n_in]; N_ROWS];
-    // Hub wrench: rim reactions R η + β R η̇ (+ α Γᵀ η̇ on the forces).
+    // Hub wrench: the rim reactions as on a fixed hub (contact/prepare.rs): R η, the
+    // centrifugal prestress Ω² R_G1 η, and the material damping's rim share
+    // (β R + α Γ)(η̇ + Ω P_d η) on the body-frame rate.
     if let Some(r) = &base.rim_reaction {
+        let gamma6 = base.rigid_body_participation();
+        let pd = &model.ops.P_d;
+        let rim_kg1 = base.prestress.as_ref().filter(|_| model.prestress_kg1.is_some()).map(|p| &p.rim_kg1);
         for c in 0..6 {
+            let rd: Vec<f64> = (0..m).map(|l| beta * r[(c, l)] + alpha * gamma6[(c, l)]).collect();
             for k in 0..m {
-                q_rows[ROW_WRENCH + c][k] = r[(c, k)];
-                q_rows[ROW_WRENCH + c][n_q + k] = beta * r[(c, k)];
-            }
-        }
-        for ax in 0..2 {
-            for k in 0..m {
-                q_rows[ROW_WRENCH + ax][n_q + k] += alpha * part.gamma[ax][k];
+                let geo = rim_kg1.map_or(0.0, |g| omega * omega * g[(c, k)]);
+                q_rows[ROW_WRENCH + c][k] = r[(c, k)] + geo + omega * (0..m).map(|l| rd[l] * pd[(l, k)]).sum::<f64>();
+                q_rows[ROW_WRENCH + c][n_q + k] = rd[k];
             }
         }
     }

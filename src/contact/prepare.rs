@@ -436,7 +436,7 @@ impl Simulation {
                     &sc,
                     name,
                     format!(
-                        "this {which} stiffness gives λ_max(k'·h₀) = {rho:.2} at sample_rate_hz = {}, beyond the contact step's stability bound {} (the contact would chatter): use sample_rate_hz ≥ {:.0}, or a stiffness about {:.2} times smaller",
+                        "this {which} stiffness gives ρ = 2·λ_max(−k'·H₋₁) = {rho:.2} at sample_rate_hz = {}, beyond the contact step's stability bound {} (the contact would chatter): use sample_rate_hz ≥ {:.0}, or a stiffness about {:.2} times smaller",
                         sc.sample_rate_hz,
                         stability::RHO_LIMIT,
                         stability::stable_rate_hz(rho, sc.sample_rate_hz),
