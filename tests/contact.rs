@@ -12,12 +12,11 @@ use rolltyre::modal_base::{load_model, Damping, DofKind};
 use rolltyre::rotation::{DerivativeMethod, Formulation, RotatingModel};
 
 fn sim(sets: &[&str]) -> Simulation {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    Simulation::prepare(Scenario::default_with(&sets).unwrap()).unwrap()
+    util::default_sim(sets)
 }
 
 fn records(s: &Simulation) -> Vec<HubRecord> {
-    s.run(None, |_| {}).unwrap().records
+    util::records(s)
 }
 
 const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
@@ -290,7 +289,8 @@ fn bad_scenarios_are_refused_before_any_computing() {
         (vec!["simulate", "--set", "duration_s=100"], vec!["road", "covers"]),
         (vec!["simulate", "--set", "sample_rate_hz=2000"], vec!["sample_rate_hz", "too coarse"]),
         (vec!["simulate", "--set", "contact.stifness_n_per_m=1"], vec!["stifness_n_per_m"]),
-        (vec!["simulate", "--set", "speed_kmh=250"], vec!["speed_kmh", "critical", "allow_supercritical"]),
+        // Above the prestressed ring's first critical speed (342 km/h).
+        (vec!["simulate", "--set", "speed_kmh=400"], vec!["speed_kmh", "critical", "allow_supercritical"]),
         (vec!["simulate", "--set", "solver=magic"], vec!["magic"]),
         (vec!["simulate", "typo.toml"], vec!["typo.toml", "laod_n"]),
         (vec!["simulate", "missing.toml"], vec!["missing.toml"]),

@@ -28,9 +28,25 @@ impl Drop for TempDir {
     }
 }
 
-/// The `rolltyre` binary built for these tests.
+/// The scheduler variables `rolltyre sweep` reads for its shard (array jobs).
+pub const SCHEDULER_VARS: &[&str] = &[
+    "SLURM_ARRAY_TASK_ID",
+    "SLURM_ARRAY_TASK_MIN",
+    "SLURM_ARRAY_TASK_STEP",
+    "SLURM_ARRAY_TASK_COUNT",
+    "JOB_COMPLETION_INDEX",
+    "AWS_BATCH_JOB_ARRAY_INDEX",
+    "AWS_BATCH_JOB_ARRAY_SIZE",
+];
+
+/// The `rolltyre` binary built for these tests, without the scheduler variables (so that
+/// tests run inside an array job do not shard their sweeps).
 pub fn rolltyre() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rolltyre"))
+    let mut c = Command::new(env!("CARGO_BIN_EXE_rolltyre"));
+    for v in SCHEDULER_VARS {
+        c.env_remove(v);
+    }
+    c
 }
 
 /// Run the binary; returns (exit code, stdout, stderr).
@@ -45,6 +61,10 @@ pub fn run(args: &[&str], dir: &Path) -> (i32, String, String) {
 
 /// `../shared` beside the checkout (the project's third-party reference data).
 pub fn shared_dir() -> PathBuf {
+    // $ROLLTYRE_SHARED for a checkout that does not sit beside shared/ (a git worktree).
+    if let Some(p) = std::env::var_os("ROLLTYRE_SHARED") {
+        return PathBuf::from(p);
+    }
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("shared")
 }
 
@@ -78,4 +98,80 @@ pub fn python_with(module: &str) -> Option<PathBuf> {
 /// is. Returns its output (stdout and stderr captured).
 pub fn interrupt_at_step(args: &[&str], dir: &Path, step: usize) -> std::process::Output {
     rolltyre().args(args).current_dir(dir).env("ROLLTYRE_TEST_SIGINT_AT_STEP", step.to_string()).output().expect("run rolltyre")
+}
+
+/// The outcome of a bounded run: exit code (None if killed at the bound), stdout, stderr.
+pub struct Bounded {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Run `cmd` (already given its arguments, directory and environment) and wait at most
+/// `bound`: a guard against a hang, not a timing assertion (the bound is generous). A run
+/// still going at the bound is killed and reported with `code: None`.
+pub fn run_bounded(mut cmd: Command, bound: std::time::Duration) -> Bounded {
+    use std::io::Read;
+    let mut child = cmd
+        .stdin(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn rolltyre");
+    // Drain stderr (and stdout when piped) on threads so a chatty child cannot block.
+    let mut err = child.stderr.take().unwrap();
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let out_t = child.stdout.take().map(|mut o| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = o.read_to_string(&mut s);
+            s
+        })
+    });
+    let t0 = std::time::Instant::now();
+    let code = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s.code().unwrap_or(-1));
+        }
+        if t0.elapsed() > bound {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    Bounded { code, stdout: out_t.map(|t| t.join().unwrap()).unwrap_or_default(), stderr: err_t.join().unwrap() }
+}
+
+/// Every path under `dir`, relative, sorted (to show that a refused run left nothing behind).
+pub fn listing(dir: &Path) -> Vec<PathBuf> {
+    fn walk(root: &Path, d: &Path, out: &mut Vec<PathBuf>) {
+        if let Ok(rd) = std::fs::read_dir(d) {
+            for e in rd.flatten() {
+                let p = e.path();
+                out.push(p.strip_prefix(root).unwrap().to_path_buf());
+                if e.file_type().map(|t| t.is_dir()).unwrap_or(false) {
+                    walk(root, &p, out);
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// The default scenario with `key=value` overrides, prepared (panics on a bad override: tests).
+pub fn default_sim(sets: &[&str]) -> rolltyre::contact::simulate::Simulation {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    rolltyre::contact::simulate::Simulation::prepare(rolltyre::contact::scenario::Scenario::default_with(&sets).unwrap()).unwrap()
+}
+
+/// The hub records of a prepared run (panics on a failed run: tests).
+pub fn records(s: &rolltyre::contact::simulate::Simulation) -> Vec<rolltyre::contact::simulate::HubRecord> {
+    s.run(None, |_| {}).unwrap().records
 }

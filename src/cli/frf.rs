@@ -1,12 +1,12 @@
 //! `rolltyre frf MODEL`: receptance H(ω, Ω) of the rolling tyre (paper Eq. 27, Figs. 5–6).
 
-use super::common::{parse_range, resolve_model, FormulationArg};
+use super::common::{parse_range, FormulationArg};
 use crate::frequency::{contact_node, probe_rows, Direction, DirectReceptance, Method, Poles, Probe};
-use crate::modal_base::{Damping, ModalBase};
+use crate::modal_base::ModalBase;
 use crate::output::frequency_plots;
 use crate::output::{write_csv, CsvTable};
-use crate::rotation::{DerivativeMethod, RotatingModel};
-use crate::units::{hz_to_rad_per_s, kmh_to_m_per_s, spin_rad_per_s, TWO_PI};
+
+use crate::units::{hz_to_rad_per_s, TWO_PI};
 use crate::Error;
 use clap::Args;
 use faer::{c64, Mat};
@@ -51,39 +51,11 @@ pub struct SpeedArgs {
 }
 
 /// A loaded model at one speed.
-pub(super) struct Setup {
-    pub base: ModalBase,
-    pub model: RotatingModel,
-    /// Ω, rad/s.
-    pub omega: f64,
-    pub speed_kmh: f64,
-}
+pub(super) type Setup = crate::api::RollingSetup;
 
 impl SpeedArgs {
-    /// Validate the raw values (before loading anything).
-    fn check(&self) -> Result<Option<Damping>, Error> {
-        if !(self.speed_kmh.is_finite() && self.speed_kmh >= 0.0) {
-            return Err(Error::Usage(format!("--speed-kmh {}: must be a finite number ≥ 0 (forward travel)", self.speed_kmh)));
-        }
-        if let Some(s) = self.spin_rad_per_s {
-            if !s.is_finite() {
-                return Err(Error::Usage(format!("--spin-rad-per-s {s}: must be finite")));
-            }
-        }
-        self.damping.as_deref().map(Damping::parse_cli).transpose().map_err(Error::Usage)
-    }
-
     pub(super) fn setup(&self) -> Result<Setup, Error> {
-        let damping = self.check()?;
-        let base = resolve_model(&self.model)?;
-        let damping = damping.unwrap_or_else(|| base.damping.clone());
-        let model = RotatingModel::new(&base, self.formulation.into(), &damping, DerivativeMethod::Auto)?;
-        let omega = match self.spin_rad_per_s {
-            Some(s) => s,
-            None => spin_rad_per_s(kmh_to_m_per_s(self.speed_kmh), base.rolling_radius_m),
-        };
-        let speed_kmh = -omega * base.rolling_radius_m * 3.6;
-        Ok(Setup { base, model, omega, speed_kmh })
+        crate::api::rolling_setup(&self.model, self.speed_kmh, self.spin_rad_per_s, self.formulation.into(), self.damping.as_deref())
     }
 }
 
@@ -119,21 +91,7 @@ pub struct FrfArgs {
 
 /// Parse NODE:DIR.
 pub(super) fn parse_probe(base: &ModalBase, flag: &str, s: &str) -> Result<(Probe, Direction), Error> {
-    let (node, dir) = s
-        .split_once(':')
-        .ok_or_else(|| Error::Usage(format!("{flag} '{s}': expected NODE:DIR, e.g. 150:radial")))?;
-    let node: usize = node
-        .trim()
-        .parse()
-        .map_err(|_| Error::Usage(format!("{flag} '{s}': node '{node}' is not a whole number ≥ 0")))?;
-    let dir = Direction::parse(dir).ok_or_else(|| {
-        Error::Usage(format!("{flag} '{s}': unknown direction '{dir}' (expected radial, tangential, lateral, x, y or z)"))
-    })?;
-    if node >= base.nodes.len() {
-        return Err(Error::Usage(format!("{flag} '{s}': node {node} out of range (the model has nodes 0..{})", base.nodes.len())));
-    }
-    let p = Probe::along(base, node, dir).map_err(|e| Error::Usage(format!("{flag} '{s}': {e}")))?;
-    Ok((p, dir))
+    crate::frequency::parse_probe_spec(base, flag, s).map_err(Error::Usage)
 }
 
 /// Parse a comma-separated list of positive frequencies.
@@ -184,6 +142,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
         return Err(Error::Usage(format!("--freq-hz '{}': frequencies must be ≥ 0", a.freq_hz)));
     }
     let plot = super::common::plot_arg(&a.plot)?;
+    super::common::check_outputs(&[Some(a.output.as_path()), plot.as_deref()].into_iter().flatten().collect::<Vec<_>>())?;
     let s = a.speed.setup()?;
     let contact = contact_node(&s.base);
     let (exc, dir) = match &a.excite {
@@ -195,15 +154,11 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
     };
     let all = a.respond.trim() == "all" || a.at_freq_hz.is_some();
     let resp: Vec<(Probe, Direction)> = if all {
-        let line = s.base.lines.first().ok_or_else(|| Error::Usage("the model has no circumferential line".into()))?;
-        line.nodes
-            .iter()
-            .map(|&n| Probe::along(&s.base, n, dir).map(|p| (p, dir)))
-            .collect::<Result<_, _>>()
-            .map_err(|e| Error::Usage(format!("--respond all: {e}")))?
+        Probe::around_first_line(&s.base, dir).map_err(Error::Usage)?
     } else {
         a.respond.split(',').map(|t| parse_probe(&s.base, "--respond", t.trim())).collect::<Result<_, _>>()?
     };
+    super::common::check_grid("frequencies × responses", freqs.len(), resp.len())?;
     let probes: Vec<Probe> = resp.iter().map(|r| r.0.clone()).collect();
     let w: Vec<f64> = freqs.iter().map(|&f| hz_to_rad_per_s(f)).collect();
     let h = sweep(&s, a.method.into(), &probes, &exc, &w)?;
@@ -253,14 +208,14 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
         if let Some(p) = &plot {
             frequency_plots::receptance_vs_angle(p, &title, &curves)?;
         }
-        println!("receptance vs position of {} at {} km/h (Ω = {:.4} rad/s), force at node {} {}", s.base.name, fmt_speed(s.speed_kmh), s.omega, exc.node, dir.as_str());
-        println!("{:>10} {:>18} {:>18}", "freq_hz", "mean_dB_upstream", "mean_dB_downstream");
+        outln!("receptance vs position of {} at {} km/h (Ω = {:.4} rad/s), force at node {} {}", s.base.name, fmt_speed(s.speed_kmh), s.omega, exc.node, dir.as_str());
+        outln!("{:>10} {:>18} {:>18}", "freq_hz", "mean_dB_upstream", "mean_dB_downstream");
         for (f, (_, pts)) in freqs.iter().zip(&curves) {
             let mean = |sgn: f64| {
                 let v: Vec<f64> = pts.iter().filter(|p| p.0 * sgn > 1e-9 && p.0.abs() < 180.0 - 1e-9).map(|p| p.1).collect();
                 v.iter().sum::<f64>() / v.len().max(1) as f64
             };
-            println!("{f:>10} {:>18.3} {:>18.3}", mean(-1.0), mean(1.0));
+            outln!("{f:>10} {:>18.3} {:>18.3}", mean(-1.0), mean(1.0));
         }
     } else {
         let mut t = CsvTable::new(&["frequency_hz", "node", "dir", "re_m_per_n", "im_m_per_n", "mag_m_per_n", "phase_deg"]);
@@ -299,7 +254,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
                 .collect();
             frequency_plots::frf_levels(p, &title, &curves)?;
         }
-        println!(
+        outln!(
             "receptance of {} at {} km/h (Ω = {:.4} rad/s): {} responses × {} frequencies, force at node {} {}",
             s.base.name,
             fmt_speed(s.speed_kmh),
@@ -310,9 +265,9 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
             dir.as_str()
         );
     }
-    println!("wrote {}", a.output.display());
+    outln!("wrote {}", a.output.display());
     if let Some(p) = &plot {
-        println!("wrote {}", p.display());
+        outln!("wrote {}", p.display());
     }
     Ok(())
 }

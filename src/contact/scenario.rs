@@ -19,8 +19,16 @@ tyre = "ring-fe-foundation"
 # Eulerian derivative: "inertial" (default, Coriolis and centrifugal terms kept) or "paper".
 formulation = "inertial"
 # Damping override (omit to use the model's own): { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 },
-# { kind = "modal", ratio = 0.02 } or { kind = "none" }.
+# { kind = "modal", ratio = 0.02 } or { kind = "none" }. Damping is material damping: it acts
+# on the body-frame (co-rotating) rate, and α M as dashpots from the tyre to the rim.
 # damping = { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 }
+# Centrifugal prestress of the spinning tyre (built-in FE rings: hoop tension, its geometric
+# stiffness in K(Ω), and the radius growth at the contact points). true by default.
+centrifugal_prestress = true
+# Hub force: "auto" (rim reactions on rings, momentum balance on 3D bases), "rim" (R η and the
+# rim's share of the damping) or "momentum" (Σ contact forces − Γᵀη̈: exact at rest for any
+# truncation). Moments are the rim reactions' in every case.
+hub_force = "auto"
 
 # Forward speed, km/h (Ω = −v/r).
 speed_kmh = 60.0
@@ -72,6 +80,46 @@ newton_max_iter = 50
 # to the instantaneous compliance: u = (h₀ + G_res) F + r (the truncated modes respond
 # quasi-statically), and their static rim reaction to the hub wrench.
 residual_flexibility = false
+# Gap and force direction: "vertical" (+y at every point: the level-road approximation) or
+# "road" (the normal of the footprint-smoothed road where each point touches: slopes, cleat
+# edges, lateral slopes of 3D roads give Fx, Fy and Mx).
+normal = "vertical"
+# Penalty per unit area instead of per point, N/m³ (each point's tributary area: spacing ×
+# width; on a ring the width is 2 × footprint_half_width_m): refining the patch keeps the tyre.
+# stiffness_n_per_m3 = 5.0e9
+# Refuse a penalty beyond the step's stability bound λ_max(k' h₀) < 2 (exit 2, naming a sample
+# rate that works); false runs anyway.
+stability_check = true
+
+[contact.friction]
+# Brush friction: tread elements carried through the patch, stick while |k_t q| ≤ μ F_n,
+# slip at μ F_n. mu = 0 switches friction off (frictionless contact).
+mu = 0.0
+# Tangential stiffness of one point's tread element, N/m (or per unit area, N/m³).
+tread_stiffness_n_per_m = 1.0e6
+# tread_stiffness_n_per_m3 = 5.0e9
+# Stick/slip and normal–tangential iterations per step, at most.
+max_iter = 50
+
+# The hub's boundary condition (crate::wheel, docs/wheel.md). Default: the rim held at its
+# static height (a rigid axle: drum and cleat rigs):
+# [hub]
+# kind = "fixed"
+# A quarter car (the sprung mass is the load's share, load_n / g − unsprung_mass_kg):
+# [hub]
+# kind = "quarter_car"
+# unsprung_mass_kg = 40.0        # wheel, tyre, brake, carrier (the tyre model's mass included)
+# spring_n_per_m = 20000.0       # suspension spring at the wheel
+# damper_n_s_per_m = 1200.0      # suspension damper
+# bushing_x_n_per_m = 300000.0   # fore–aft compliance of the hub on the body
+# bushing_x_n_s_per_m = 1000.0
+# gravity_m_per_s2 = 9.81
+# Or a rig's measured hub motion (s; m, relative to the static state; cubic splines):
+# [hub]
+# kind = "prescribed"
+# t_s = [0.0, 0.5, 1.0]
+# y_m = [0.0, 0.002, 0.0]
+# x_m = [0.0, 0.0, 0.0]
 
 [output]
 # Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
@@ -87,6 +135,16 @@ probes = []
 mcap = false
 # Scale on the displacement u = Φη when the surface is drawn in the MCAP (1 = true size).
 mcap_displacement_scale = 1.0
+# Exchange files of the hub wrench (docs/formats.md): "rsp" (RPC III, hub.rsp), "uff"
+# (UFF dataset 58, hub.uff), "tydex" (TYDEX W-axis, hub.tdx).
+exchange = []
+
+[wheel]
+# The rim's spin: "prescribed" (a drum or flat-track rig turns it at spin_rad_per_s).
+spin = "prescribed"
+# Ω about +z, rad/s (forward rolling is Ω < 0). Default: the free-rolling −v/r; 0 locks the
+# wheel while the road moves.
+# spin_rad_per_s = -55.6
 "#;
 
 /// Which implicit contact path to run.
@@ -110,6 +168,19 @@ pub enum RoadRef {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(transparent)]
 pub struct RoadSpecToml(pub toml::Table);
+
+/// How the hub force is obtained (DESIGN.md §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HubForce {
+    /// Rim reactions on bases without lateral DOFs (the rings), momentum balance on 3D bases.
+    #[default]
+    Auto,
+    /// The rim reactions `R η` plus the rim's share of the damping forces.
+    Rim,
+    /// The momentum balance `Σ F − Γᵀη̈` of the whole tyre.
+    Momentum,
+}
 
 /// Footprint sampling mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -140,6 +211,67 @@ pub struct ContactParams {
     /// Add the truncated modes' static compliance `G_res` at the contact points.
     #[serde(default)]
     pub residual_flexibility: bool,
+    /// Direction of each point's gap and force: the vertical (+y, today's level-road
+    /// approximation) or the road's normal where the point touches.
+    #[serde(default)]
+    pub normal: NormalMode,
+    /// Penalty per unit area, N/m³ (N/m^(2+γ)): each point's stiffness is this times its
+    /// tributary area; replaces `stiffness_n_per_m` when given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_m3: Option<f64>,
+    /// Refuse a penalty beyond the step's stability bound (exit 2); false runs anyway.
+    #[serde(default = "yes")]
+    pub stability_check: bool,
+    /// `[contact.friction]`.
+    #[serde(default)]
+    pub friction: FrictionParams,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `contact.normal`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalMode {
+    /// Every point measures and is loaded along +y (small-slope approximation).
+    #[default]
+    Vertical,
+    /// Along the normal of the footprint-smoothed road where the point touches.
+    Road,
+}
+
+/// `[contact.friction]`: the brush law (see `contact::friction`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionParams {
+    /// Coulomb coefficient μ (0: frictionless, today's contact).
+    #[serde(default)]
+    pub mu: f64,
+    /// Tangential stiffness of one point's tread element, N/m.
+    #[serde(default = "default_tread_stiffness")]
+    pub tread_stiffness_n_per_m: f64,
+    /// Or per unit area, N/m³ (times each point's tributary area); replaces the above.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tread_stiffness_n_per_m3: Option<f64>,
+    /// At most this many stick/slip and normal–tangential iterations per step.
+    #[serde(default = "default_friction_iter")]
+    pub max_iter: usize,
+}
+
+fn default_tread_stiffness() -> f64 {
+    1.0e6
+}
+
+fn default_friction_iter() -> usize {
+    50
+}
+
+impl Default for FrictionParams {
+    fn default() -> FrictionParams {
+        FrictionParams { mu: 0.0, tread_stiffness_n_per_m: default_tread_stiffness(), tread_stiffness_n_per_m3: None, max_iter: default_friction_iter() }
+    }
 }
 
 /// `[output]`.
@@ -156,6 +288,9 @@ pub struct OutputParams {
     /// Scale on u = Φη for the surface drawn in the MCAP (1 = true size).
     #[serde(default = "one")]
     pub mcap_displacement_scale: f64,
+    /// Exchange files of the hub wrench: "rsp", "uff", "tydex" (see `output::exchange`).
+    #[serde(default)]
+    pub exchange: Vec<String>,
 }
 
 fn one() -> f64 {
@@ -211,8 +346,20 @@ pub struct Scenario {
     pub solver: SolverPath,
     #[serde(default)]
     pub allow_supercritical: bool,
+    /// Centrifugal prestress on (the default) or off.
+    #[serde(default = "yes")]
+    pub centrifugal_prestress: bool,
+    /// Hub force method.
+    #[serde(default)]
+    pub hub_force: HubForce,
     pub contact: ContactParams,
     pub output: OutputParams,
+    /// `[hub]`: the hub's boundary condition (default: fixed, the rigid axle).
+    #[serde(default)]
+    pub hub: crate::wheel::HubSpec,
+    /// `[wheel]`: the rim's spin (default: prescribed at the free-rolling −v/r).
+    #[serde(default)]
+    pub wheel: crate::wheel::WheelSpec,
     /// Directory that relative paths are resolved against (not a TOML field).
     #[serde(skip)]
     pub base_dir: PathBuf,
@@ -228,30 +375,82 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
-/// Apply `key=value` overrides (dotted keys into tables; values parsed as TOML, else strings).
-pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
-    for s in sets {
-        let (key, value) = s
-            .split_once('=')
-            .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': expected key=value (dotted keys for tables)")))?;
-        let key = key.trim();
+/// One `--set KEY=VALUE` as given, quoted for a one-line message (control characters such as
+/// a newline are shown escaped).
+fn quote_set(s: &str) -> String {
+    if s.chars().any(char::is_control) {
+        format!("{s:?}")
+    } else {
+        format!("'{s}'")
+    }
+}
+
+/// A parsed `--set`: the dotted key and one TOML value.
+#[derive(Debug, Clone)]
+pub struct Override {
+    /// The argument as given (for messages).
+    pub given: String,
+    pub key: Vec<String>,
+    pub value: toml::Value,
+}
+
+impl Override {
+    /// Parse `key=value`: the key dotted bare keys (`contact.window_deg`), the value exactly one
+    /// TOML value (a number, a string, an inline table, …; text that is none of these is taken
+    /// as a string). A value that is not one value — say a line break followed by more
+    /// `key = value` text — is refused, so nothing but KEY can be set.
+    pub fn parse(s: &str) -> Result<Override, ContactError> {
+        let bad = |why: String| ContactError::Invalid(format!("--set {}: {why}", quote_set(s)));
+        let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value (dotted keys for tables)".into()))?;
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(bad("empty key component".into()));
+        }
+        if let Some(p) = parts.iter().find(|p| !p.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')) {
+            return Err(bad(format!("key component '{}' is not a bare key (letters, digits, '_', '-')", p.escape_debug())));
+        }
         let value = value.trim();
-        let parsed: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
-            Ok(mut t) => t.remove("v").unwrap(),
+        let parsed = toml::de::ValueDeserializer::parse(value).and_then(|d| <toml::Value as Deserialize>::deserialize(d));
+        let value = match parsed {
+            Ok(v) => v,
+            Err(_) if value.chars().any(char::is_control) => {
+                return Err(bad("the value is not one TOML value (it holds a line break or another control character)".into()))
+            }
             Err(_) => toml::Value::String(value.to_string()),
         };
-        let parts: Vec<&str> = key.split('.').collect();
-        if parts.iter().any(|p| p.is_empty()) {
-            return Err(ContactError::Invalid(format!("--set '{s}': empty key component")));
-        }
+        Ok(Override { given: s.to_string(), key: parts.iter().map(|p| p.to_string()).collect(), value })
+    }
+
+    /// The dotted key.
+    pub fn dotted(&self) -> String {
+        self.key.join(".")
+    }
+
+    /// Set the key in `table` (creating tables on the way).
+    pub fn apply(&self, table: &mut toml::Table) -> Result<(), ContactError> {
         let mut t = &mut *table;
-        for p in &parts[..parts.len() - 1] {
-            let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        for p in &self.key[..self.key.len() - 1] {
+            let entry = t.entry(p.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
             t = entry
                 .as_table_mut()
-                .ok_or_else(|| ContactError::Invalid(format!("--set '{s}': '{p}' is not a table")))?;
+                .ok_or_else(|| ContactError::Invalid(format!("--set {}: '{p}' is not a table", quote_set(&self.given))))?;
         }
-        t.insert(parts[parts.len() - 1].to_string(), parsed);
+        t.insert(self.key[self.key.len() - 1].clone(), self.value.clone());
+        Ok(())
+    }
+
+    /// Does a message about `field` (dotted) concern this override?
+    fn concerns(&self, field: &str) -> bool {
+        let k = self.dotted();
+        field == k || field.starts_with(&format!("{k}.")) || k.starts_with(&format!("{field}."))
+    }
+}
+
+/// Apply `key=value` overrides (dotted keys into tables; each value one TOML value, else a
+/// string; see [`Override::parse`]).
+pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
+    for s in sets {
+        Override::parse(s)?.apply(table)?;
     }
     Ok(())
 }
@@ -283,13 +482,34 @@ impl Scenario {
                 table.insert(key.to_string(), defaults[key].clone());
             }
         }
-        apply_overrides(&mut table, sets)?;
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s)).collect::<Result<_, _>>()?;
+        let base_table = table.clone();
+        for o in &overrides {
+            o.apply(&mut table)?;
+        }
         let final_text = toml::to_string(&table).unwrap_or_default();
-        let mut sc: Scenario = match toml::Value::Table(table).try_into() {
+        let deserialize = |t: toml::Table| -> Result<Scenario, String> {
+            toml::Value::Table(t).try_into().map_err(|e: toml::de::Error| e.message().trim().to_string())
+        };
+        let mut sc: Scenario = match deserialize(table) {
             Ok(sc) => sc,
-            Err(e) => {
-                let e: toml::de::Error = e;
-                let msg = e.message().trim().to_string();
+            Err(msg) => {
+                // Which input raised it? The first override after which the merged table gives
+                // this complaint (unless the file alone already does).
+                let mut t = base_table.clone();
+                let mut culprit = None;
+                if deserialize(base_table).err().as_deref() != Some(msg.as_str()) {
+                    for o in &overrides {
+                        o.apply(&mut t)?;
+                        if deserialize(t.clone()).err().as_deref() == Some(msg.as_str()) {
+                            culprit = Some(o);
+                            break;
+                        }
+                    }
+                }
+                if let Some(o) = culprit {
+                    return Err(err(format!("--set {}: field '{}': {msg}", quote_set(&o.given), o.dotted())));
+                }
                 // The merged table has no positions; when the user's own text raises the same
                 // complaint, its span gives the line.
                 let line = toml::from_str::<Scenario>(text)
@@ -306,7 +526,14 @@ impl Scenario {
         sc.base_dir = base_dir.to_path_buf();
         sc.source = source.to_path_buf();
         sc.text = final_text;
-        sc.check()?;
+        sc.check().map_err(|e| match e {
+            // A field that an override set: say so, with the override as given.
+            ContactError::Field { path, field, message } => match overrides.iter().rev().find(|o| o.concerns(&field)) {
+                Some(o) => ContactError::Field { path, field, message: format!("{message} (from --set {})", quote_set(&o.given)) },
+                None => ContactError::Field { path, field, message },
+            },
+            other => other,
+        })?;
         Ok(sc)
     }
 
@@ -382,6 +609,21 @@ impl Scenario {
         if c.footprint_half_width_m < 0.0 {
             return Err(self.field("contact.footprint_half_width_m", "must be ≥ 0".into()));
         }
+        if let Some(k) = c.stiffness_n_per_m3 {
+            positive("contact.stiffness_n_per_m3", k)?;
+        }
+        let fr = &c.friction;
+        finite("contact.friction.mu", fr.mu)?;
+        if !(0.0..=10.0).contains(&fr.mu) {
+            return Err(self.field("contact.friction.mu", format!("must lie in [0, 10], got {}", fr.mu)));
+        }
+        positive("contact.friction.tread_stiffness_n_per_m", fr.tread_stiffness_n_per_m)?;
+        if let Some(k) = fr.tread_stiffness_n_per_m3 {
+            positive("contact.friction.tread_stiffness_n_per_m3", k)?;
+        }
+        if fr.max_iter == 0 {
+            return Err(self.field("contact.friction.max_iter", "must be ≥ 1".into()));
+        }
         positive("contact.newton_tol_n", c.newton_tol_n)?;
         if c.newton_max_iter == 0 {
             return Err(self.field("contact.newton_max_iter", "must be ≥ 1".into()));
@@ -396,10 +638,47 @@ impl Scenario {
                 return Err(self.field("output.mcap", "empty file name (use false to write no MCAP log)".into()));
             }
         }
-        if let Some(Damping::Modal { ratio }) = &self.damping {
-            finite("damping.ratio", *ratio)?;
+        self.wheel.check().map_err(|(f, m)| self.field(f, m))?;
+        let wheel_field = |e: crate::wheel::FieldError| self.field(&e.field, e.message);
+        match &self.hub {
+            crate::wheel::HubSpec::QuarterCar(q) => {
+                q.check().map_err(wheel_field)?;
+                let Some(load) = self.load_n else {
+                    return Err(self.field("hub.kind", "a quarter car needs load_n (its sprung mass is the load's share), not hub_height_m".into()));
+                };
+                q.sprung_mass_kg(load).map_err(wheel_field)?;
+            }
+            crate::wheel::HubSpec::Prescribed(p) => {
+                crate::wheel::HubMotion::new(p, self.duration_s).map_err(wheel_field)?;
+            }
+            crate::wheel::HubSpec::Fixed => {}
+        }
+        if !self.hub.is_fixed() && self.solver == SolverPath::Green {
+            return Err(self.field(
+                "solver",
+                format!("the Green's-function path needs a fixed hub (hub.kind = \"{}\"): use solver = \"modal\"", self.hub.kind()),
+            ));
+        }
+        if let Some(d) = &self.damping {
+            d.check().map_err(|(field, message)| self.field(&format!("damping.{field}"), message))?;
+        }
+        for e in &self.output.exchange {
+            if crate::output::exchange::ExchangeFormat::parse(e).is_none() {
+                return Err(self.field("output.exchange", format!("'{e}' is not an exchange format (expected \"rsp\", \"uff\" or \"tydex\")")));
+            }
         }
         Ok(())
+    }
+
+    /// The exchange formats asked for, in order, without repeats.
+    pub fn exchange_formats(&self) -> Vec<crate::output::exchange::ExchangeFormat> {
+        let mut v = Vec::new();
+        for f in self.output.exchange.iter().filter_map(|e| crate::output::exchange::ExchangeFormat::parse(e)) {
+            if !v.contains(&f) {
+                v.push(f);
+            }
+        }
+        v
     }
 
     /// Resolve a path given in the scenario against its directory.
@@ -422,5 +701,61 @@ impl Scenario {
             ),
             RoadRef::Path(_) => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 14, item 20: a `--set` value is one TOML value; a line break cannot smuggle a
+    /// second key in, and the key must be dotted bare keys.
+    #[test]
+    fn hostile_set_parses_one_key_and_one_value() {
+        let o = Override::parse("contact.window_deg = 30.0").unwrap();
+        assert_eq!((o.dotted(), o.value.clone()), ("contact.window_deg".to_string(), toml::Value::Float(30.0)));
+        assert_eq!(Override::parse("tyre=ring-fe").unwrap().value, toml::Value::String("ring-fe".into()));
+        let road = Override::parse("road={spacing_m=0.005, section=[{kind=\"flat\", length_m=3.0}]}").unwrap();
+        assert!(road.value.is_table(), "{:?}", road.value);
+        for bad in ["speed_kmh=80\nbogus=1", "speed_kmh=80\r\nbogus=1", "speed kmh=1", "a..b=1", "=1", "speed_kmh"] {
+            let e = Override::parse(bad).expect_err(bad).to_string();
+            assert!(e.starts_with("--set ") && e.lines().count() == 1, "{bad:?}: {e}");
+        }
+        let sc = Scenario::default_with(&["speed_kmh=80\nbogus=1".into()]);
+        assert!(sc.is_err(), "a smuggled key was accepted");
+    }
+
+    /// Issue 14, item 19: an override that does not fit its field names the `--set` and the key.
+    #[test]
+    fn hostile_set_errors_name_the_override_and_the_field() {
+        for (set, want) in [
+            ("speed_kmh=fast", "--set 'speed_kmh=fast': field 'speed_kmh': invalid type: string \"fast\", expected f64"),
+            ("contact.footprint=bogus", "--set 'contact.footprint=bogus': field 'contact.footprint'"),
+            ("contact.newton_max_iter=-5", "--set 'contact.newton_max_iter=-5': field 'contact.newton_max_iter'"),
+            ("output.csv=3", "--set 'output.csv=3': field 'output.csv'"),
+            ("speed_kmh=-3", "(from --set 'speed_kmh=-3')"),
+        ] {
+            let e = Scenario::default_with(&["duration_s=0.01".into(), set.into()]).expect_err(set).to_string();
+            assert!(e.contains(want) && e.lines().count() == 1, "{set}: got {e}\nexpected it to contain {want}");
+        }
+        // an error of the file itself still names its line, not an override
+        let e = Scenario::from_toml("tyre = 3\n", Path::new("s.toml"), Path::new("."), &["speed_kmh=10".into()]).unwrap_err().to_string();
+        assert!(e.contains("s.toml") && !e.contains("--set"), "{e}");
+    }
+
+    /// Issue 14, item 17: negative damping in a scenario is refused as in model files and
+    /// `--damping` (one rule, `Damping::check`).
+    #[test]
+    fn hostile_negative_damping_in_a_scenario_is_refused() {
+        for (set, field) in [
+            ("damping={kind=\"modal\", ratio=-1}", "damping.ratio"),
+            ("damping={kind=\"rayleigh\", alpha_per_s=-750, beta_s=0}", "damping.alpha_per_s"),
+            ("damping={kind=\"rayleigh\", alpha_per_s=750, beta_s=-1e-9}", "damping.beta_s"),
+        ] {
+            let e = Scenario::default_with(&[set.into()]).expect_err(set).to_string();
+            assert!(e.contains(&format!("field '{field}'")) && e.contains("≥ 0"), "{set}: {e}");
+        }
+        assert!(Damping::parse_cli("modal:-1").is_err());
+        Scenario::default_with(&["damping={kind=\"modal\", ratio=0.02}".into()]).unwrap();
     }
 }

@@ -1,6 +1,8 @@
 //! The hub wrench of a rolling run: CSV, summary, plots.
 
+use super::nvh_plots::{psd_plot, third_octave_plot};
 use super::plot::{xy_plot, Series};
+use super::spectrum::{default_segment_len, order_spectrum, third_octave_levels, welch_psd, BandLevel, Psd};
 use super::OutputError;
 use crate::contact::simulate::{HubRecord, RunOutput, Simulation};
 use plotters::style::RGBColor;
@@ -11,12 +13,22 @@ use std::path::Path;
 /// Header of `hub.csv`.
 pub const HUB_CSV_HEADER: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,contact_force_n,contact_length_m,points_in_contact,newton_iterations,fz_momentum_n";
 
+/// Columns `hub.csv` gains when the hub moves (`[hub]` prescribed or quarter car): the rim's
+/// displacement and velocity (e1: x forward, y up, from the static state), the sprung mass's
+/// displacement and acceleration, and the suspension force (static preload included).
+pub const HUB_MOTION_HEADER: &str = "hub_x_m,hub_y_m,hub_vx_m_per_s,hub_vy_m_per_s,sprung_y_m,sprung_acc_m_per_s2,suspension_force_n";
+
 /// Write the hub wrench CSV atomically (ISO 8855 axes, force of the tyre on the hub).
 pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputError> {
+    let moving = records.iter().any(|r| r.hub.is_some());
     crate::fsutil::atomic_write_with(path, |w| {
-        writeln!(w, "{HUB_CSV_HEADER}")?;
+        if moving {
+            writeln!(w, "{HUB_CSV_HEADER},{HUB_MOTION_HEADER}")?;
+        } else {
+            writeln!(w, "{HUB_CSV_HEADER}")?;
+        }
         for r in records {
-            writeln!(
+            write!(
                 w,
                 "{:.9},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.6e},{},{},{:.9e}",
                 r.t_s,
@@ -32,6 +44,16 @@ pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputErr
                 r.newton_iterations,
                 r.fz_momentum_n
             )?;
+            if moving {
+                let h = r.hub.unwrap_or_default();
+                writeln!(
+                    w,
+                    ",{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}",
+                    h.x_m, h.y_m, h.vx_m_per_s, h.vy_m_per_s, h.sprung_y_m, h.sprung_acc_m_per_s2, h.suspension_force_n
+                )?;
+            } else {
+                writeln!(w)?;
+            }
         }
         Ok(())
     })
@@ -55,6 +77,9 @@ fn stat(x: impl Iterator<Item = f64> + Clone) -> Stat {
     let max = x.fold(f64::NEG_INFINITY, f64::max);
     Stat { mean, rms_fluctuation: var.sqrt(), min, max }
 }
+
+/// The summary's statement of what the rolling-resistance coefficient is.
+pub const ROLLING_RESISTANCE_ORIGIN: &str = "viscous damping only (material damping on the body-frame rate): it grows with speed, unlike a real tyre's 0.008-0.012";
 
 /// The run summary (summary.json and the human-readable print).
 #[derive(Debug, Clone, Serialize)]
@@ -86,8 +111,24 @@ pub struct Summary {
     pub rolling_resistance_force_n: f64,
     /// rolling_resistance_force_n / mean(Fz).
     pub rolling_resistance_coefficient: f64,
+    /// What the coefficient is: the model's only loss is viscous (Rayleigh or modal) damping
+    /// on the body-frame rate, so it grows with speed (real tyres: about 0.008–0.012, nearly
+    /// speed-independent).
+    pub rolling_resistance_origin: String,
     /// −mean(Fx), N (0 for frictionless contact on a level road: no tangential force).
     pub mean_minus_fx_n: f64,
+    /// Contact direction ("vertical" or "road") and the friction coefficient (0: none).
+    pub contact_normal: String,
+    pub friction_mu: f64,
+    /// Mean total tangential (friction) force on the tyre along the road, N, and the mean
+    /// friction dissipation, W.
+    pub mean_shear_force_n: f64,
+    pub mean_friction_power_w: f64,
+    /// The contact step's stability ratios λ_max(k'h₀) (normal penalty, tread; bound 2) and
+    /// the penalty's contact resonance, Hz.
+    pub contact_stability_rho: f64,
+    pub friction_stability_rho: f64,
+    pub contact_resonance_hz: f64,
     pub newton_iterations_total: usize,
     pub newton_iterations_mean: f64,
     pub newton_iterations_max: usize,
@@ -102,6 +143,62 @@ pub struct Summary {
     /// The error that stopped the run early, if one did.
     pub stopped_by: Option<String>,
     pub warnings: Vec<String>,
+    /// The hub's motion when it moves (`[hub]` prescribed or quarter car).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hub: Option<HubSummary>,
+    /// Welch PSD settings and ⅓-octave band levels of Fz and Fx (see [`super::spectrum`]).
+    pub spectra: SpectraSummary,
+}
+
+/// The summary of a moving hub.
+#[derive(Debug, Clone, Serialize)]
+pub struct HubSummary {
+    pub kind: String,
+    /// Sprung mass (quarter car: load_n / g − unsprung mass), kg; 0 for prescribed motion.
+    pub sprung_mass_kg: f64,
+    /// The tyre model's own mass (part of the unsprung mass), kg.
+    pub tyre_mass_kg: f64,
+    /// RMS of the sprung-mass acceleration about its mean, m/s² (ride comfort, unweighted).
+    pub sprung_acc_rms_m_per_s2: f64,
+    /// The same, frequency-weighted by ISO 2631-1 Wk (vertical, seated), m/s².
+    pub sprung_acc_rms_wk_m_per_s2: f64,
+    pub hub_y_m: Stat,
+    pub hub_x_m: Stat,
+    pub suspension_force_n: Stat,
+    /// Mean vertical hub force over the static load (1 when the mean load is kept).
+    pub mean_fz_over_static: f64,
+}
+
+/// The NVH part of the summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpectraSummary {
+    /// Welch segment length (samples), its frequency resolution and the number of averages.
+    pub psd_segment_len: usize,
+    pub psd_resolution_hz: f64,
+    pub psd_segments: usize,
+    /// ⅓-octave band levels of Fz, dB re 1 N (IEC 61260-1 base-10 bands the PSD resolves).
+    pub fz_third_octave_db: Vec<BandLevel>,
+    /// The same for Fx.
+    pub fx_third_octave_db: Vec<BandLevel>,
+}
+
+/// Welch PSD (default segments) of channel `k` of the records.
+pub fn channel_psd(records: &[HubRecord], k: usize, fs: f64) -> Option<Psd> {
+    let x: Vec<f64> = records.iter().map(|r| r.wrench[k]).collect();
+    welch_psd(&x, fs, default_segment_len(x.len()))
+}
+
+/// The spectra part of the summary.
+pub fn spectra_summary(records: &[HubRecord], fs: f64) -> SpectraSummary {
+    let fz = channel_psd(records, 2, fs);
+    let fx = channel_psd(records, 0, fs);
+    SpectraSummary {
+        psd_segment_len: fz.as_ref().map(|p| p.segment_len).unwrap_or(0),
+        psd_resolution_hz: fz.as_ref().map(|p| p.resolution_hz).unwrap_or(0.0),
+        psd_segments: fz.as_ref().map(|p| p.segments).unwrap_or(0),
+        fz_third_octave_db: fz.as_ref().map(third_octave_levels).unwrap_or_default(),
+        fx_third_octave_db: fx.as_ref().map(third_octave_levels).unwrap_or_default(),
+    }
 }
 
 /// Summarise a run.
@@ -141,7 +238,15 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         rolling_resistance_moment_nm: -my.mean,
         rolling_resistance_force_n: rr_force,
         rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
+        rolling_resistance_origin: ROLLING_RESISTANCE_ORIGIN.into(),
         mean_minus_fx_n: -ch(0).mean,
+        contact_normal: format!("{:?}", sim.normal_mode).to_lowercase(),
+        friction_mu: sc.contact.friction.mu,
+        mean_shear_force_n: r.iter().map(|x| x.shear_force_n).sum::<f64>() / r.len().max(1) as f64,
+        mean_friction_power_w: r.iter().map(|x| x.friction_power_w).sum::<f64>() / r.len().max(1) as f64,
+        contact_stability_rho: sim.stability.rho_normal,
+        friction_stability_rho: sim.stability.rho_tangential,
+        contact_resonance_hz: sim.stability.contact_resonance_hz,
         newton_iterations_total: out.newton_total,
         newton_iterations_mean: out.newton_total as f64 / r.len().max(1) as f64,
         newton_iterations_max: out.newton_max,
@@ -154,6 +259,22 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         cut_short_at_s: out.cut_short_at_s,
         stopped_by: out.stopped_by.clone(),
         warnings: sim.warnings.clone(),
+        hub: sim.hub.as_ref().map(|h| {
+            let hs = |k: fn(&crate::contact::hub::HubSample) -> f64| stat(r.iter().map(move |x| x.hub.as_ref().map(k).unwrap_or(0.0)));
+            let acc: Vec<f64> = r.iter().map(|x| x.hub.map(|h| h.sprung_acc_m_per_s2).unwrap_or(0.0)).collect();
+            HubSummary {
+                kind: sc.hub.kind().into(),
+                sprung_mass_kg: h.sprung_mass_kg,
+                tyre_mass_kg: h.participation.tyre_mass_kg,
+                sprung_acc_rms_m_per_s2: hs(|h| h.sprung_acc_m_per_s2).rms_fluctuation,
+                sprung_acc_rms_wk_m_per_s2: crate::output::comfort::wk_weighted_rms(&acc, sc.sample_rate_hz),
+                hub_y_m: hs(|h| h.y_m),
+                hub_x_m: hs(|h| h.x_m),
+                suspension_force_n: hs(|h| h.suspension_force_n),
+                mean_fz_over_static: fz.mean / sim.statics.total_n,
+            }
+        }),
+        spectra: spectra_summary(r, sc.sample_rate_hz),
     }
 }
 
@@ -175,11 +296,17 @@ pub fn amplitude_spectrum(x: &[f64], fs: f64) -> Vec<(f64, f64)> {
     spec.iter().enumerate().map(|(k, c)| (k as f64 * fs / n as f64, 2.0 * c.norm() / wsum)).collect()
 }
 
-/// The plots [`plot_hub`] writes: hub force against time, and its spectrum.
-pub const PLOT_FILES: [&str; 2] = ["hub_force.png", "hub_spectrum.png"];
+/// The plots [`plot_hub`] writes: hub force against time, its Welch PSD, ⅓-octave band
+/// levels, and the order spectrum against wheel rotation (when the run covers a revolution).
+pub const PLOT_FILES: [&str; 4] = ["hub_force.png", "hub_spectrum.png", "hub_third_octave.png", "hub_orders.png"];
 
-/// Hub-force time series and spectrum plots.
-pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
+/// The wheel angle of each record: the nominal `|Ω| t` (a prescribed spin).
+pub fn nominal_wheel_angle_rad(records: &[HubRecord], spin_rad_per_s: f64) -> Vec<f64> {
+    records.iter().map(|r| spin_rad_per_s.abs() * r.t_s).collect()
+}
+
+/// Hub-force plots (see [`PLOT_FILES`]); `wheel_angle_rad` per record for the order plot.
+pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f64], title: &str) -> Result<(), OutputError> {
     if records.len() < 2 {
         return Ok(());
     }
@@ -205,19 +332,58 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Resu
         ],
         &[],
     )?;
-    let z: Vec<f64> = fz.iter().map(|p| p.1).collect();
-    let spec = amplitude_spectrum(&z, fs);
-    let fmax = 1000.0f64.min(fs / 2.0);
-    let pts: Vec<(f64, f64)> = spec.into_iter().filter(|p| p.0 > 0.0 && p.0 <= fmax).map(|(f, a)| (f, 20.0 * (a.max(1e-9)).log10())).collect();
-    let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    xy_plot(
+    let red = RGBColor(200, 30, 30);
+    let blue = RGBColor(30, 70, 200);
+    let (Some(pz), Some(px)) = (channel_psd(records, 2, fs), channel_psd(records, 0, fs)) else {
+        return Ok(());
+    };
+    let fmax = 5000.0f64.min(fs / 2.0);
+    let db = |p: &Psd| -> Vec<(f64, f64)> {
+        p.frequency_hz.iter().zip(&p.density).filter(|(f, _)| **f > 0.0 && **f <= fmax).map(|(f, d)| (*f, 10.0 * d.max(1e-30).log10())).collect()
+    };
+    let how = format!("Welch, Hann, {} × {} samples, Δf = {:.2} Hz", pz.segments, pz.segment_len, pz.resolution_hz);
+    psd_plot(
         &dir.join(PLOT_FILES[1]),
-        &format!("Vertical hub force spectrum: {title}"),
-        "frequency (Hz)",
-        "amplitude (dB re 1 N, Hann)",
-        (0.0, fmax),
-        (lo.max(hi - 120.0) - 3.0, hi + 3.0),
-        &[Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: pts, line: true }],
-        &[],
-    )
+        &format!("Hub force PSD ({how}): {title}"),
+        (pz.resolution_hz, fmax),
+        &[
+            Series { label: "Fz".into(), color: red, points: db(&pz), line: true },
+            Series { label: "Fx".into(), color: blue, points: db(&px), line: true },
+        ],
+    )?;
+    third_octave_plot(
+        &dir.join(PLOT_FILES[2]),
+        &format!("Hub force, 1/3-octave bands (IEC 61260-1): {title}"),
+        &[("Fz".into(), red, third_octave_levels(&pz)), ("Fx".into(), blue, third_octave_levels(&px))],
+    )?;
+    // Orders: resampled at about the time sampling's density per revolution.
+    let revs_per_s = wheel_angle_rad.last().map(|a| (a - wheel_angle_rad[0]).abs() / std::f64::consts::TAU / t1.max(1e-12)).unwrap_or(0.0);
+    if revs_per_s > 0.0 {
+        let per_rev = ((fs / revs_per_s).round() as usize).clamp(64, 1 << 20);
+        let z: Vec<f64> = records.iter().map(|r| r.wrench[2]).collect();
+        if let Some(o) = order_spectrum(&z, wheel_angle_rad, per_rev) {
+            let qmax = (1000.0 / revs_per_s).min(0.5 * per_rev as f64).max(1.0);
+            let pts: Vec<(f64, f64)> = o
+                .order
+                .iter()
+                .zip(&o.amplitude)
+                .filter(|(q, _)| **q > 0.0 && **q <= qmax)
+                .map(|(q, a)| (*q, 20.0 * a.max(1e-9).log10()))
+                .collect();
+            let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
+            if lo.is_finite() {
+                xy_plot(
+                    &dir.join(PLOT_FILES[3]),
+                    &format!("Fz orders of wheel rotation ({} rev, Hann): {title}", o.revolutions),
+                    "order (cycles per wheel revolution)",
+                    "amplitude (dB re 1 N)",
+                    (0.0, qmax),
+                    (lo.max(hi - 100.0) - 3.0, hi + 3.0),
+                    &[Series { label: "Fz".into(), color: red, points: pts, line: true }],
+                    &[],
+                )?;
+            }
+        }
+    }
+    Ok(())
 }
