@@ -6,6 +6,7 @@ mod road;
 mod frequency;
 mod contact;
 mod contact_beyond;
+mod free_wheel;
 mod mcap;
 mod fe;
 mod robustness;

@@ -265,6 +265,13 @@ fn print_summary(s: &Summary, dir: &Path) {
         "Newton: {:.2} iterations per step (max {}), worst residual {:.2e} N; momentum check {:.2e}",
         s.newton_iterations_mean, s.newton_iterations_max, s.newton_worst_residual_n, s.momentum_check_rel
     );
+    if let Some(w) = &s.wheel {
+        let re = w.effective_rolling_radius_m.map(|r| format!("{r:.5} m")).unwrap_or_else(|| "none (locked)".into());
+        outln!(
+            "wheel ({} spin), second half: Ω {:.4} rad/s, slip {:.5}, effective rolling radius {re} (model {:.5} m), mean Fx {:.2} N, drive torque {:.2} N·m, friction power {:.3} W",
+            w.spin, w.mean_speed_rad_per_s, w.mean_slip_ratio, w.model_rolling_radius_m, w.mean_fx_n, w.mean_drive_torque_nm, w.mean_friction_power_w
+        );
+    }
     if let Some(v) = s.critical_speed_kmh {
         outln!("first critical speed {v:.1} km/h");
     }

@@ -149,6 +149,7 @@ impl Simulation {
                 hub: Some(sample),
                 shear_force_n: 0.0,
                 friction_power_w: 0.0,
+                wheel: None,
             });
             forces.extend_from_slice(&f);
             let want_frame = frames.is_some() && n % stride.max(1) == 0;

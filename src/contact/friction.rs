@@ -74,6 +74,80 @@ pub struct Brush {
     pub dissipation_w: f64,
     /// Points sliding at the last step.
     pub sliding: usize,
+    /// What a changing spin needs ([`Brush::set_spin`]).
+    kin: SpinKinematics,
+}
+
+/// The points' undeformed positions, angles and lines, and the step's road travel: what the
+/// rigid term and the upstream locations are rebuilt from when the spin changes.
+#[derive(Debug, Clone)]
+pub struct SpinKinematics {
+    /// `X⁰_i`, e1, m.
+    pub x0: Vec<[f64; 3]>,
+    pub theta: Vec<f64>,
+    pub line: Vec<usize>,
+    /// v Δt, m, and Δt, s.
+    pub v_dt: f64,
+    pub dt: f64,
+    /// The spin the upstream locations were built for, rad/s.
+    pub omega_upstream: f64,
+    /// Each point's tread line, its members sorted by angle (built once).
+    pub sorted_line: Vec<Vec<usize>>,
+}
+
+impl SpinKinematics {
+    /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x` for every point (the rigid part of the material's
+    /// travel relative to the road over one step).
+    pub fn rigid(&self, omega: f64) -> Vec<[f64; 3]> {
+        let mut out = vec![[0.0; 3]; self.x0.len()];
+        self.rigid_into(omega, &mut out);
+        out
+    }
+
+    fn rigid_into(&self, omega: f64, out: &mut [[f64; 3]]) {
+        let rot = -omega * self.dt;
+        let (cr, sr) = (rot.cos(), rot.sin());
+        for (o, x0) in out.iter_mut().zip(&self.x0) {
+            let up = [x0[0] * cr - x0[1] * sr, x0[0] * sr + x0[1] * cr];
+            *o = [x0[0] - up[0] + self.v_dt, x0[1] - up[1], 0.0];
+        }
+    }
+}
+
+/// Each point's tread line: the members sorted by angle.
+pub fn sorted_lines(theta: &[f64], line: &[usize]) -> Vec<Vec<usize>> {
+    let nc = theta.len();
+    (0..nc)
+        .map(|i| {
+            let mut members: Vec<usize> = (0..nc).filter(|&j| line[j] == line[i]).collect();
+            members.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+            members
+        })
+        .collect()
+}
+
+/// Where point i's material was one step earlier (`θ_i − ΩΔt`) on its line `members`
+/// (sorted by angle).
+fn upstream_on_line(theta: &[f64], members: &[usize], i: usize, omega_dt: f64) -> Upstream {
+    let target = theta[i] - omega_dt;
+    let (lo, hi) = (members[0], members[members.len() - 1]);
+    if omega_dt == 0.0 {
+        return Upstream::Between { j0: i, j1: i, w: 0.0 };
+    }
+    if target > theta[hi] {
+        return Upstream::Outside { at: hi };
+    }
+    if target < theta[lo] {
+        return Upstream::Outside { at: lo };
+    }
+    for p in members.windows(2) {
+        let (a, b) = (p[0], p[1]);
+        if target >= theta[a] && target <= theta[b] {
+            let w = if theta[b] > theta[a] { (target - theta[a]) / (theta[b] - theta[a]) } else { 0.0 };
+            return Upstream::Between { j0: a, j1: b, w };
+        }
+    }
+    Upstream::Between { j0: i, j1: i, w: 0.0 }
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
@@ -88,37 +162,27 @@ pub struct BrushStats {
 }
 
 impl Brush {
+    /// A free wheel: this step's rigid term and upstream locations for the spin Ω, both exact
+    /// (in place, no allocation: the lines' sorted members are kept).
+    pub fn set_spin(&mut self, omega: f64) {
+        let kin = &mut self.kin;
+        if omega == kin.omega_upstream {
+            return;
+        }
+        kin.rigid_into(omega, &mut self.rigid);
+        for (i, up) in self.upstream.iter_mut().enumerate() {
+            *up = upstream_on_line(&kin.theta, &kin.sorted_line[i], i, omega * kin.dt);
+        }
+        kin.omega_upstream = omega;
+    }
+
     /// Upstream locations of the material at each point one step earlier: `theta[i]` the
     /// points' material angles, `line[i]` their tread line, `dtheta = −ΩΔt` the material's
     /// angular travel over a step (measured back from the point: the upstream angle is
     /// `θ_i + ΩΔt·(−1)·(−1)`, i.e. `θ_i − ΩΔt`).
     pub fn upstream_of(theta: &[f64], line: &[usize], omega_dt: f64) -> Vec<Upstream> {
-        let nc = theta.len();
-        (0..nc)
-            .map(|i| {
-                let target = theta[i] - omega_dt;
-                let mut members: Vec<usize> = (0..nc).filter(|&j| line[j] == line[i]).collect();
-                members.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
-                let (lo, hi) = (members[0], members[members.len() - 1]);
-                if omega_dt == 0.0 {
-                    return Upstream::Between { j0: i, j1: i, w: 0.0 };
-                }
-                if target > theta[hi] {
-                    return Upstream::Outside { at: hi };
-                }
-                if target < theta[lo] {
-                    return Upstream::Outside { at: lo };
-                }
-                for p in members.windows(2) {
-                    let (a, b) = (p[0], p[1]);
-                    if target >= theta[a] && target <= theta[b] {
-                        let w = if theta[b] > theta[a] { (target - theta[a]) / (theta[b] - theta[a]) } else { 0.0 };
-                        return Upstream::Between { j0: a, j1: b, w };
-                    }
-                }
-                Upstream::Between { j0: i, j1: i, w: 0.0 }
-            })
-            .collect()
+        let sorted = sorted_lines(theta, line);
+        (0..theta.len()).map(|i| upstream_on_line(theta, &sorted[i], i, omega_dt)).collect()
     }
 
     /// Before the solve: `base_i = q_up + rigid + shape + r_i − w_up` from the last step's
@@ -295,6 +359,7 @@ pub struct BrushSetup {
     pub shape: Vec<[f64; 3]>,
     /// `w` at the static start: shape + the static displacement.
     pub w0: Vec<[f64; 3]>,
+    pub kin: SpinKinematics,
 }
 
 impl BrushSetup {
@@ -315,6 +380,7 @@ impl BrushSetup {
             state: vec![State::Stick; nc],
             dissipation_w: 0.0,
             sliding: 0,
+            kin: self.kin.clone(),
         }
     }
 }

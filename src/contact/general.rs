@@ -239,6 +239,22 @@ impl General {
         br.commit(&u, &self.rc, f, &frames_t, &ft, dt_s);
     }
 
+    /// After [`General::commit`]: the moment about the hub's axis (+z of e1) of the road's
+    /// forces on the tyre, on the points' deformed positions `p_i = X_i + u_i` at the step's
+    /// end: `Σ_i (p_x f_y − p_y f_x)`, N·m (the free wheel's driving moment).
+    pub fn moment_z(&self, x_m: &[f64], y_m: &[f64]) -> f64 {
+        let nc = x_m.len();
+        (0..nc)
+            .map(|i| {
+                let f = self.cart(&self.fcart, nc, i);
+                let u = self.cart(&self.ucart, nc, i);
+                let px = x_m[i] + self.rc[i][0] + u[0];
+                let py = y_m[i] + self.rc[i][1] + u[1];
+                px * f[1] - py * f[0]
+            })
+            .sum()
+    }
+
     /// Total longitudinal (t₁) tangential force, N.
     pub fn shear_total_n(&self, nc: usize) -> f64 {
         self.ft[..nc].iter().sum()

@@ -4,7 +4,7 @@
 //! of the rim reactions, the momentum balance and the probes.
 
 use super::foh::FohModal;
-use super::friction::{Brush, BrushSetup};
+use super::friction::{Brush, BrushSetup, SpinKinematics};
 use super::scenario::NormalMode;
 use super::stability::{self, Stability};
 use super::newton::Newton;
@@ -454,15 +454,12 @@ impl Simulation {
         let brush = if friction {
             let (theta, line) = points.angles_and_lines(&base);
             let eta_s = &statics.eta;
-            let rot = -omega * dt;
-            let (cr, sr) = (rot.cos(), rot.sin());
-            let mut rigid = Vec::with_capacity(nc);
+            let mut x0s = Vec::with_capacity(nc);
             let mut shape = Vec::with_capacity(nc);
             let mut w0 = Vec::with_capacity(nc);
             for (i, &node) in points.nodes.iter().enumerate() {
                 let x0 = base.nodes_undeformed[node];
-                let up = [x0[0] * cr - x0[1] * sr, x0[0] * sr + x0[1] * cr, x0[2]];
-                rigid.push([x0[0] - up[0] + v * dt, x0[1] - up[1], 0.0]);
+                x0s.push(x0);
                 let d = [base.nodes[node][0] - x0[0], base.nodes[node][1] - x0[1], base.nodes[node][2] - x0[2]];
                 shape.push(d);
                 let mut w = d;
@@ -471,10 +468,40 @@ impl Simulation {
                 }
                 w0.push(w);
             }
-            Some(BrushSetup { mu: fr.mu, k: k_tread, upstream: Brush::upstream_of(&theta, &line, omega * dt), rigid, shape, w0 })
+            let upstream = Brush::upstream_of(&theta, &line, omega * dt);
+            let sorted_line = super::friction::sorted_lines(&theta, &line);
+            let kin = SpinKinematics { x0: x0s, theta, line, v_dt: v * dt, dt, omega_upstream: omega, sorted_line };
+            let rigid = kin.rigid(omega);
+            Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, kin })
         } else {
             None
         };
+        // A free wheel (crate::wheel::spin): something must drive it, and its step is explicit
+        // in the spin: the stuck tread's torsional frequency times Δt is checked here.
+        let free_spin = sc.wheel.free_spin(omega);
+        let mut spin_omega_dt = 0.0;
+        if let Some(fs) = &free_spin {
+            let Some(b) = &brush else {
+                return Err(field(&sc, "wheel.spin", "a free wheel needs friction (contact.friction.mu > 0): without tangential forces nothing turns it".into()));
+            };
+            let r2: Vec<f64> = (0..nc).map(|i| points.x_m[i].powi(2) + points.y_m[i].powi(2)).collect();
+            let w = crate::wheel::spin::stuck_tread_frequency(&b.k, &r2, fs.inertia_kg_m2);
+            spin_omega_dt = w * dt;
+            if spin_omega_dt >= crate::wheel::spin::SPIN_OMEGA_DT_LIMIT {
+                return Err(field(
+                    &sc,
+                    "wheel.inertia_kg_m2",
+                    format!(
+                        "a free wheel of {} kg·m² on its stuck tread turns at up to {:.0} rad/s: with sample_rate_hz = {} the spin's step would be unstable (ω·Δt = {spin_omega_dt:.2} ≥ {}); use sample_rate_hz ≥ {:.0} or a larger inertia",
+                        fs.inertia_kg_m2,
+                        w,
+                        sc.sample_rate_hz,
+                        crate::wheel::spin::SPIN_OMEGA_DT_LIMIT,
+                        2.0 * w / crate::wheel::spin::SPIN_OMEGA_DT_LIMIT
+                    ),
+                ));
+            }
+        }
         let hub = if sc.hub.is_fixed() {
             None
         } else {
@@ -487,6 +514,8 @@ impl Simulation {
             brush,
             forces_static_cart,
             stability,
+            free_spin,
+            spin_omega_dt,
             probe_labels: sc.output.probes.clone(),
             hub,
             record_state: false,

@@ -140,11 +140,16 @@ mcap_displacement_scale = 1.0
 exchange = []
 
 [wheel]
-# The rim's spin: "prescribed" (a drum or flat-track rig turns it at spin_rad_per_s).
+# The rim's spin: "prescribed" (a drum or flat-track rig turns it at spin_rad_per_s), or
+# "free" (a degree of freedom: J dΩ/dt = drive torque + the road's moment; needs friction).
 spin = "prescribed"
 # Ω about +z, rad/s (forward rolling is Ω < 0). Default: the free-rolling −v/r; 0 locks the
-# wheel while the road moves.
+# wheel while the road moves. A free wheel starts at it (the model is linearised about it).
 # spin_rad_per_s = -55.6
+# A free wheel's polar inertia (wheel and tyre), kg·m², and its drive (> 0) or brake (< 0)
+# torque, N·m: a constant or a table { t_s = [0.0, 0.1], torque_nm = [0.0, 200.0] }.
+# inertia_kg_m2 = 1.0
+# torque_nm = 0.0
 "#;
 
 /// Which implicit contact path to run.

@@ -46,6 +46,36 @@ pub struct HubRecord {
     pub shear_force_n: f64,
     /// Friction dissipation of the step (sliding tread elements), W.
     pub friction_power_w: f64,
+    /// The wheel's spin, angle and slip, with friction or a free wheel; `None` otherwise.
+    pub wheel: Option<WheelSample>,
+}
+
+/// The wheel's rotation at one step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WheelSample {
+    /// Ω about +z of e1, rad/s (forward rolling is Ω < 0; the scenario's sign).
+    pub speed_rad_per_s: f64,
+    /// The rim's angle φ = ∫Ω dt from the start, rad (order analysis).
+    pub angle_rad: f64,
+    /// Longitudinal slip ratio κ = −Ω r / v − 1 (r the model's rolling radius, so κ = 0 at the
+    /// default prescribed spin −v/r; κ > 0 drives, κ < 0 brakes; 0 at v = 0).
+    pub slip_ratio: f64,
+    /// The drive torque on the wheel, N·m (> 0 drives; 0 for a prescribed spin, which takes
+    /// whatever torque it needs: the hub's My).
+    pub torque_nm: f64,
+    /// The road's moment on the tyre about the axle, ISO 8855 (about the hub's y, left), N·m.
+    pub contact_moment_nm: f64,
+}
+
+impl WheelSample {
+    /// The slip ratio at spin Ω, speed v and rolling radius r.
+    pub fn slip(omega: f64, v: f64, r: f64) -> f64 {
+        if v > 0.0 {
+            -omega * r / v - 1.0
+        } else {
+            0.0
+        }
+    }
 }
 
 /// Full-tyre response frames: modal coordinates at the frame rate (u = Φ η).
@@ -135,6 +165,11 @@ pub struct Simulation {
     pub forces_static_cart: Vec<f64>,
     /// The step's stability figures (checked before the run).
     pub stability: Stability,
+    /// A free wheel's state at the start (`[wheel] spin = "free"`).
+    pub free_spin: Option<crate::wheel::FreeSpin>,
+    /// The free wheel's stuck-tread torsional frequency times Δt (checked before the run
+    /// against [`crate::wheel::spin::SPIN_OMEGA_DT_LIMIT`]); 0 for a prescribed spin.
+    pub spin_omega_dt: f64,
 }
 
 impl Simulation {

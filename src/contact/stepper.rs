@@ -22,7 +22,7 @@ use super::general::General;
 use super::guards;
 use super::history::{history_for, History};
 use super::newton::Newton;
-use super::simulate::{HubRecord, Simulation};
+use super::simulate::{HubRecord, Simulation, WheelSample};
 use super::ContactError;
 use crate::units::e1_to_iso8855;
 use faer::Mat;
@@ -49,6 +49,8 @@ pub struct Stepper<'a> {
     eta_buf: Vec<f64>,
     /// Beyond the vertical (road normals, friction): the general solve and its state.
     general: Option<General>,
+    /// A free wheel's spin (`[wheel] spin = "free"`).
+    spin: Option<crate::wheel::FreeSpin>,
     /// Newton iterations in total and at most in one step, and the worst converged residual, N.
     pub newton_total: usize,
     pub newton_max: usize,
@@ -85,6 +87,7 @@ impl<'a> Stepper<'a> {
             probe_buf: vec![0.0; sim.probe_rows.len()],
             eta_buf: Vec::new(),
             general: (sim.dirs > 1).then(|| General::new(sim)),
+            spin: sim.free_spin.clone(),
             newton_total: 0,
             newton_max: 0,
             newton_worst_residual_n: 0.0,
@@ -110,6 +113,9 @@ impl<'a> Stepper<'a> {
         }
         guards::check_response(&self.r, &sim.points, t, n)?;
         let st = if let Some(gen) = self.general.as_mut() {
+            if let (Some(sp), Some(br)) = (&self.spin, gen.brush.as_mut()) {
+                br.set_spin(sp.omega);
+            }
             self.f.copy_from_slice(&self.f_prev);
             gen.solve(sim, &mut self.newton, &self.h0, &self.r, t, n, &mut self.f)?
         } else {
@@ -185,11 +191,36 @@ impl<'a> Stepper<'a> {
         }
         let length = if active > 0 { sim.points.x_m[last] - sim.points.x_m[first] + sim.points.spacing_m } else { 0.0 };
         let mom_iso = e1_to_iso8855([self.mom[0], self.mom[1], self.mom[2]]);
-        let (mut shear, mut friction_power) = (0.0, 0.0);
+        let (mut shear, mut friction_power, mut wheel) = (0.0, 0.0, None);
         if let Some(gen) = self.general.as_mut() {
             gen.commit(&self.h0, &self.f, sim.dt_s);
             shear = gen.shear_total_n(nc);
-            friction_power = gen.brush.as_ref().map(|b| b.dissipation_w).unwrap_or(0.0);
+            if let Some(b) = gen.brush.as_ref() {
+                friction_power = b.dissipation_w;
+                // The wheel: the spin of this step, the road's moment on it, and (free) its
+                // advance to the next step.
+                let m_z = gen.moment_z(&sim.points.x_m, &sim.points.y_m);
+                let r = sim.base.rolling_radius_m;
+                let v = sim.speed_m_per_s;
+                let sample = match self.spin.as_mut() {
+                    Some(sp) => {
+                        let s = WheelSample {
+                            speed_rad_per_s: sp.omega,
+                            angle_rad: sp.angle,
+                            slip_ratio: WheelSample::slip(sp.omega, v, r),
+                            torque_nm: sp.torque.at(t),
+                            contact_moment_nm: -m_z,
+                        };
+                        sp.advance(t, m_z, sim.dt_s);
+                        s
+                    }
+                    None => {
+                        let w = sim.omega_rad_per_s;
+                        WheelSample { speed_rad_per_s: w, angle_rad: w * t, slip_ratio: WheelSample::slip(w, v, r), torque_nm: 0.0, contact_moment_nm: -m_z }
+                    }
+                };
+                wheel = Some(sample);
+            }
         }
         let f: &[f64] = match &self.general {
             Some(g) => &g.fcart,
@@ -207,6 +238,7 @@ impl<'a> Stepper<'a> {
             hub: None,
             shear_force_n: shear,
             friction_power_w: friction_power,
+            wheel,
         };
         if !sim.probe_rows.is_empty() {
             sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);

@@ -18,15 +18,25 @@ pub const HUB_CSV_HEADER: &str = "t_s,fx_n,fy_n,fz_n,mx_nm,my_nm,mz_nm,contact_f
 /// displacement and acceleration, and the suspension force (static preload included).
 pub const HUB_MOTION_HEADER: &str = "hub_x_m,hub_y_m,hub_vx_m_per_s,hub_vy_m_per_s,sprung_y_m,sprung_acc_m_per_s2,suspension_force_n";
 
+/// Columns `hub.csv` gains with friction or a free wheel: the spin Ω (rad/s, about +z of e1,
+/// forward rolling < 0), the rim's angle, the slip ratio κ = −Ω r / v − 1, the drive torque
+/// (N·m, > 0 drives; 0 for a prescribed spin) and the road's moment on the tyre about the
+/// axle (ISO 8855 y), N·m.
+pub const WHEEL_HEADER: &str = "wheel_speed_rad_per_s,wheel_angle_rad,slip_ratio,drive_torque_nm,contact_moment_nm";
+
 /// Write the hub wrench CSV atomically (ISO 8855 axes, force of the tyre on the hub).
 pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputError> {
     let moving = records.iter().any(|r| r.hub.is_some());
+    let wheel = records.iter().any(|r| r.wheel.is_some());
     crate::fsutil::atomic_write_with(path, |w| {
-        if moving {
-            writeln!(w, "{HUB_CSV_HEADER},{HUB_MOTION_HEADER}")?;
-        } else {
-            writeln!(w, "{HUB_CSV_HEADER}")?;
+        write!(w, "{HUB_CSV_HEADER}")?;
+        if wheel {
+            write!(w, ",{WHEEL_HEADER}")?;
         }
+        if moving {
+            write!(w, ",{HUB_MOTION_HEADER}")?;
+        }
+        writeln!(w)?;
         for r in records {
             write!(
                 w,
@@ -44,6 +54,10 @@ pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputErr
                 r.newton_iterations,
                 r.fz_momentum_n
             )?;
+            if wheel {
+                let s = r.wheel.unwrap_or_default();
+                write!(w, ",{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", s.speed_rad_per_s, s.angle_rad, s.slip_ratio, s.torque_nm, s.contact_moment_nm)?;
+            }
             if moving {
                 let h = r.hub.unwrap_or_default();
                 writeln!(
@@ -148,6 +162,56 @@ pub struct Summary {
     pub hub: Option<HubSummary>,
     /// Welch PSD settings and ⅓-octave band levels of Fz and Fx (see [`super::spectrum`]).
     pub spectra: SpectraSummary,
+    /// The wheel's rotation and traction, with friction or a free wheel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wheel: Option<WheelSummary>,
+}
+
+/// The wheel's rotation and traction over the run (means over its second half, the steady
+/// stretch of a run that starts from the static state).
+#[derive(Debug, Clone, Serialize)]
+pub struct WheelSummary {
+    /// "free" or "prescribed".
+    pub spin: String,
+    /// Mean spin Ω (about +z of e1, forward < 0), rad/s.
+    pub mean_speed_rad_per_s: f64,
+    /// Mean slip ratio κ = −Ω r / v − 1 against the model's rolling radius r.
+    pub mean_slip_ratio: f64,
+    /// Effective rolling radius v / |Ω|, m (the distance the road travels per radian; none for
+    /// a locked wheel).
+    pub effective_rolling_radius_m: Option<f64>,
+    /// The model's rolling radius r (the default prescribed spin is −v/r), m.
+    pub model_rolling_radius_m: f64,
+    /// Mean longitudinal hub force Fx (ISO 8855), N, and mean drive torque, N·m.
+    pub mean_fx_n: f64,
+    pub mean_drive_torque_nm: f64,
+    /// Mean friction dissipation, W.
+    pub mean_friction_power_w: f64,
+    /// Steps of the second half (the stretch the means are over).
+    pub steady_steps: usize,
+}
+
+/// The wheel summary of a run's records, when they carry the wheel (friction or free spin).
+pub fn wheel_summary(records: &[HubRecord], free: bool, v: f64, r: f64) -> Option<WheelSummary> {
+    if records.iter().all(|x| x.wheel.is_none()) {
+        return None;
+    }
+    let tail = &records[records.len() / 2..];
+    let n = tail.len().max(1) as f64;
+    let mean = |f: &dyn Fn(&HubRecord) -> f64| tail.iter().map(f).sum::<f64>() / n;
+    let w = |x: &HubRecord| x.wheel.unwrap_or_default();
+    let omega = mean(&|x| w(x).speed_rad_per_s);
+    Some(WheelSummary {
+        spin: if free { "free" } else { "prescribed" }.into(),
+        mean_speed_rad_per_s: omega,
+        mean_slip_ratio: mean(&|x| w(x).slip_ratio),
+        effective_rolling_radius_m: (omega != 0.0).then(|| v / omega.abs()),
+        model_rolling_radius_m: r,
+        mean_fx_n: mean(&|x| x.wrench[0]),
+        mean_drive_torque_nm: mean(&|x| w(x).torque_nm),
+        mean_friction_power_w: mean(&|x| x.friction_power_w),
+        steady_steps: tail.len(),
+    })
 }
 
 /// The summary of a moving hub.
@@ -275,6 +339,7 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
             }
         }),
         spectra: spectra_summary(r, sc.sample_rate_hz),
+        wheel: wheel_summary(r, sim.free_spin.is_some(), sim.speed_m_per_s, sim.base.rolling_radius_m),
     }
 }
 

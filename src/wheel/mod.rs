@@ -26,15 +26,25 @@
 //! With a prescribed spin the rotating modal model is built at that Ω, while the road moves
 //! under the hub at the scenario's speed v; the tread then slips on the road at
 //! `Ω × r + v e_x` (plus its deformation rate), which the friction law of the contact stage
-//! turns into a tangential force. Ω = −v/r (the default) is today's free-rolling case.
+//! turns into a tangential force. Ω = −v/r (the default) is the free-rolling case of a rig.
+//!
+//! ```toml
+//! [wheel]
+//! spin = "free"              # the rim's spin is a degree of freedom ([`spin`])
+//! inertia_kg_m2 = 1.0        # polar inertia of wheel and tyre about the axle
+//! torque_nm = 0.0            # drive (> 0) or brake (< 0) torque, or { t_s = [...], torque_nm = [...] }
+//! # spin_rad_per_s = -55.6   # the spin it starts at (default −v/r), about which the model is linearised
+//! ```
 
 pub mod coupled;
 pub mod pose;
 pub mod prescribed;
+pub mod spin;
 pub mod suspension;
 
 pub use coupled::{Coupled, HubCoord, KnownInput, Participation};
 pub use prescribed::{HubMotion, PrescribedSpec};
+pub use spin::{FreeSpin, TorqueSpec};
 pub use suspension::QuarterCar;
 
 use serde::{Deserialize, Serialize};
@@ -97,7 +107,13 @@ pub enum SpinMode {
     /// The spin is given (`spin_rad_per_s`, default the free-rolling −v/r).
     #[default]
     Prescribed,
+    /// The spin is a degree of freedom: `J dΩ/dt = T + M_contact` ([`spin`]).
+    Free,
 }
+
+/// Default polar inertia of a passenger-car wheel with its tyre, kg·m² (a 16" steel or
+/// alloy wheel with a 205/55 R16 tyre: about 0.9–1.2).
+pub const DEFAULT_WHEEL_INERTIA_KG_M2: f64 = 1.0;
 
 /// `[wheel]` of a scenario.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -109,14 +125,29 @@ pub struct WheelSpec {
     /// the free-rolling `−v / r` with r the model's rolling radius. 0 locks the wheel.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_rad_per_s: Option<f64>,
+    /// Free spin: the polar inertia of wheel and tyre about the axle, kg·m²
+    /// (default [`DEFAULT_WHEEL_INERTIA_KG_M2`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inertia_kg_m2: Option<f64>,
+    /// Free spin: drive (> 0) or brake (< 0) torque, N·m, constant or a time table (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_nm: Option<TorqueSpec>,
 }
 
 impl WheelSpec {
     /// The spin of the run, rad/s: the prescribed one, or the free-rolling `free_rad_per_s`.
     pub fn spin_rad_per_s(&self, free_rad_per_s: f64) -> f64 {
-        match self.spin {
-            SpinMode::Prescribed => self.spin_rad_per_s.unwrap_or(free_rad_per_s),
-        }
+        self.spin_rad_per_s.unwrap_or(free_rad_per_s)
+    }
+
+    /// True for a free wheel.
+    pub fn is_free(&self) -> bool {
+        self.spin == SpinMode::Free
+    }
+
+    /// The free wheel's state at the start (`omega0` the spin of the run), if the spin is free.
+    pub fn free_spin(&self, omega0: f64) -> Option<FreeSpin> {
+        self.is_free().then(|| FreeSpin::new(self.inertia_kg_m2.unwrap_or(DEFAULT_WHEEL_INERTIA_KG_M2), self.torque_nm.clone().unwrap_or_default(), omega0))
     }
 
     /// Field checks that need no model: `Err((field, message))`.
@@ -125,6 +156,22 @@ impl WheelSpec {
             if !w.is_finite() {
                 return Err(("wheel.spin_rad_per_s", format!("must be a finite number, got {w}")));
             }
+        }
+        if self.spin == SpinMode::Prescribed {
+            if self.inertia_kg_m2.is_some() {
+                return Err(("wheel.inertia_kg_m2", "is used by a free wheel only: set wheel.spin = \"free\", or remove it".into()));
+            }
+            if self.torque_nm.is_some() {
+                return Err(("wheel.torque_nm", "is used by a free wheel only (a prescribed spin takes whatever torque it needs): set wheel.spin = \"free\", or remove it".into()));
+            }
+        }
+        if let Some(j) = self.inertia_kg_m2 {
+            if !(j.is_finite() && j > 0.0) {
+                return Err(("wheel.inertia_kg_m2", format!("must be a positive number, got {j}")));
+            }
+        }
+        if let Some(t) = &self.torque_nm {
+            t.check().map_err(|e| ("wheel.torque_nm", e.message))?;
         }
         Ok(())
     }

@@ -14,7 +14,8 @@
 //! | [`TOPIC_SUMMARY`] | same | every step | total contact force N, contact length m, points in contact, Newton iterations |
 //! | [`TOPIC_PRESSURE`] | same | every step | contact line load per point, N/m (force / point spacing), points in x order |
 //! | [`TOPIC_SHEAR`] | same | every step (friction runs) | tangential force per point on the tyre, N, along the road's longitudinal tangent (then the lateral one on 3D bases), points in x order |
-//! | [`TOPIC_TF`] | `foxglove.FrameTransform` | frame rate | `road` → `hub` (moving with the rim when `[hub]` is not fixed), and then `hub` → `wheel` (the rim turned by the wheel angle Ω t) |
+//! | [`TOPIC_WHEEL`] | same | every step (friction runs) | wheel speed Ω rad/s (about +z of e1, forward < 0), wheel angle rad, slip ratio, drive torque N·m, the road's moment on the tyre N·m (ISO y) |
+//! | [`TOPIC_TF`] | `foxglove.FrameTransform` | frame rate | `road` → `hub` (moving with the rim when `[hub]` is not fixed), and then `hub` → `wheel` (the rim turned by the wheel angle: Ω t, or the free wheel's ∫Ω dt) |
 //! | [`TOPIC_SURFACE`] | `foxglove.PointCloud` | frame rate | nodes at deformed geometry + scale·u (frame `hub`), field `u_n` (outward normal displacement, m) and an RGBA colour of it |
 //! | [`TOPIC_SCENE`] | `foxglove.SceneUpdate` | frame rate | the tyre's circumferential lines, contact-force arrows (frame `hub`), the road profile under the tyre (frame `road`) |
 //!
@@ -44,6 +45,7 @@ pub const TOPIC_WRENCH: &str = "/hub/wrench";
 pub const TOPIC_SUMMARY: &str = "/contact/summary";
 pub const TOPIC_PRESSURE: &str = "/contact/pressure";
 pub const TOPIC_SHEAR: &str = "/contact/shear";
+pub const TOPIC_WHEEL: &str = "/wheel/spin";
 pub const TOPIC_TF: &str = "/tf";
 pub const TOPIC_SURFACE: &str = "/tyre/surface";
 pub const TOPIC_SCENE: &str = "/tyre/scene";
@@ -54,6 +56,7 @@ pub const SUMMARY_LABEL: &str = "contact_force_n,contact_length_m,points_in_cont
 pub const PRESSURE_LABEL: &str = "line_load_n_per_m";
 pub const SHEAR_LABEL: &str = "shear_longitudinal_n";
 pub const SHEAR_LABEL_3D: &str = "shear_longitudinal_n,shear_lateral_n";
+pub const WHEEL_LABEL: &str = crate::output::hub::WHEEL_HEADER;
 
 /// Surface frame rate when the scenario asks for none (`output.frame_rate_hz = 0`).
 pub const DEFAULT_FRAME_RATE_HZ: f64 = 250.0;
@@ -274,6 +277,11 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         None
     };
     let mut shear_buf = vec![0.0; shear_nt * nc_shear];
+    let ch_wheel = if out.records.iter().any(|r| r.wheel.is_some()) {
+        Some(log.channel(TOPIC_WHEEL, ros, "cdr", &[("fields", WHEEL_LABEL), ("axes", "spin about +z of the model frame e1 (forward rolling < 0); moment about ISO 8855 y")])?)
+    } else {
+        None
+    };
     let frames = out.frames.as_ref().filter(|f| !f.t_s.is_empty());
     let chans = if frames.is_some() {
         Some((
@@ -329,6 +337,9 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
             }
             log.array(ch, t_ns, shear_label, &shear_buf)?;
         }
+        if let (Some(ch), Some(w)) = (ch_wheel, r.wheel) {
+            log.array(ch, t_ns, WHEEL_LABEL, &[w.speed_rad_per_s, w.angle_rad, w.slip_ratio, w.torque_nm, w.contact_moment_nm])?;
+        }
 
         let (Some(fr), Some((ch_tf, ch_surface, ch_scene))) = (frames, chans) else { continue };
         if next_frame >= fr.t_s.len() || time_ns(fr.t_s[next_frame]) != t_ns {
@@ -354,7 +365,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         )?;
         if r.hub.is_some() {
             // The wheel frame turns with the rim about the axle (e1 +z) by the wheel angle Ω t.
-            let q = crate::wheel::pose::wheel_in_hub(sim.omega_rad_per_s * r.t_s);
+            let q = crate::wheel::pose::wheel_in_hub(r.wheel.map(|w| w.angle_rad).unwrap_or(sim.omega_rad_per_s * r.t_s));
             log.proto(
                 ch_tf,
                 t_ns,

@@ -1,0 +1,172 @@
+//! A free-spinning wheel (`[wheel] spin = "free"`): the spin as a degree of freedom under a
+//! drive or brake torque, against the prescribed-spin runs (a second path: no spin dynamics),
+//! the wheel's torque balance, the Green's-function path and the power balance.
+
+use crate::util::{self, TempDir};
+use rolltyre::contact::simulate::{HubRecord, Simulation};
+
+const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
+const BUMP: &str = "road={ spacing_m = 0.001, lead_in_m = 2.2, section = [{ kind = \"cosine_bump\", height_m = 0.001, length_m = 0.05 }, { kind = \"flat\", length_m = 10.0 }] }";
+
+fn sim(sets: &[&str]) -> Simulation {
+    util::default_sim(sets)
+}
+
+/// Means over the last `frac` of a run.
+fn last_mean(r: &[HubRecord], frac: f64, f: impl Fn(&HubRecord) -> f64) -> f64 {
+    let t = &r[((1.0 - frac) * r.len() as f64) as usize..];
+    t.iter().map(f).sum::<f64>() / t.len() as f64
+}
+
+fn moment(r: &HubRecord) -> f64 {
+    r.wheel.unwrap().contact_moment_nm
+}
+
+fn slip(r: &HubRecord) -> f64 {
+    r.wheel.unwrap().slip_ratio
+}
+
+const V: f64 = 30.0 / 3.6;
+/// The steady runs: long enough for the belt's creep against the rim (the torsional foundation
+/// spring against the patch's slip, time constant about 75 ms here) to settle; means over the
+/// last quarter.
+const COMMON: [&str; 4] = ["speed_kmh=30", FLAT, "duration_s=1.2", "contact.friction.mu=1.0"];
+const STEADY: f64 = 0.25;
+
+#[test]
+fn a_free_wheel_settles_at_the_spin_where_the_prescribed_spin_balances_its_torque() {
+    // Steady state of J dΩ/dt = T + M: the road's moment on the tyre equals −T. The free
+    // wheel must settle at the spin where a prescribed-spin run (no spin dynamics at all)
+    // meets that moment, interpolated between two prescribed runs near it.
+    //
+    // The rotating model is linearised about the spin a run starts at, and its steady moment
+    // depends on that point (a few N·m per 1 % of spin here), so every run of the comparison
+    // starts at (nearly) the same spin: a first free run from −v/r finds it (Ω₁); the
+    // prescribed runs are at Ω₁ and Ω₁ − 0.005 rad/s, and the free wheel is run again from Ω₁.
+    // The wheel's spin against the tyre's tangential stiffness is a lightly damped mode
+    // (about 28 Hz, decaying in about 60 ms), and the belt creeps against the rim with a time
+    // constant of about 75 ms (see COMMON).
+    let r = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    for torque in [0.0f64, 150.0] {
+        let t = format!("wheel.torque_nm={torque:e}");
+        let run = |free: bool, omega0: Option<f64>| {
+            let start = omega0.map(|w| format!("wheel.spin_rad_per_s={w:e}")).unwrap_or_else(|| "contact.friction.mu=1.0".into());
+            let mut sets = COMMON.to_vec();
+            sets.push(&start);
+            if free {
+                sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0", &t]);
+            }
+            util::records(&sim(&sets))
+        };
+        let speed = |x: &HubRecord| x.wheel.unwrap().speed_rad_per_s;
+        let omega1 = last_mean(&run(true, None), STEADY, speed);
+        let rec = run(true, Some(omega1));
+        let omega_free = last_mean(&rec, STEADY, speed);
+        let m_free = last_mean(&rec, STEADY, moment);
+        // The torque balance itself, steady: M = −T (ISO y moment of the road on the tyre).
+        assert!((m_free + torque).abs() < 1e-3 * (torque.abs() + 10.0), "T = {torque} N·m: steady road moment {m_free:.5} N·m, expected {}", -torque);
+        let (wa, wb) = (omega1, omega1 - 0.005);
+        let (ma, mb) = (last_mean(&run(false, Some(wa)), STEADY, moment), last_mean(&run(false, Some(wb)), STEADY, moment));
+        let omega_star = wa + (-torque - ma) * (wb - wa) / (mb - ma);
+        let fx = last_mean(&rec, STEADY, |x| x.wrench[0]);
+        let slip_free = last_mean(&rec, STEADY, slip);
+        eprintln!(
+            "free wheel, T = {torque} N·m: Ω {omega_free:.6} rad/s (prescribed runs: {omega_star:.6}; M({wa:.5}) = {ma:.4}, M({wb:.5}) = {mb:.4} N·m), slip {slip_free:.6}, mean Fx {fx:.2} N, effective rolling radius {:.5} m (model {r:.5} m)",
+            V / omega_free.abs()
+        );
+        assert!((omega_free - omega_star).abs() < 1e-4, "free-wheel spin {omega_free:.7} vs prescribed-spin balance {omega_star:.7} rad/s for T = {torque}");
+    }
+}
+
+#[test]
+fn a_free_wheel_needs_friction_and_a_stable_spin_step() {
+    let dir = TempDir::new("free-wheel-refusals");
+    let out = dir.join("out");
+    let run = |sets: &[&str]| {
+        let mut args = vec!["simulate", "-o", out.to_str().unwrap(), "--set", "duration_s=0.001"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        util::run(&args, dir.path())
+    };
+    let (code, _, err) = run(&["wheel.spin=\"free\""]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("wheel.spin") && err.contains("friction"), "{err}");
+    // A tiny inertia on the stuck tread: the explicit spin step is refused with a rate that works.
+    let (code, _, err) = run(&["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1e-5", "contact.friction.mu=1.0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("wheel.inertia_kg_m2") && err.contains("sample_rate_hz ≥"), "{err}");
+    // A prescribed spin takes no torque.
+    let (code, _, err) = run(&["wheel.torque_nm=10.0"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("wheel.torque_nm"), "{err}");
+}
+
+#[test]
+fn a_brake_torque_table_decelerates_the_wheel_and_hub_csv_carries_the_wheel() {
+    // A brake torque ramped in: the wheel slows (slip < 0), the hub is pulled back (Fx < 0),
+    // and hub.csv, the summary and the MCAP carry the wheel speed, angle and slip.
+    let dir = TempDir::new("free-wheel-csv");
+    let out = dir.join("out");
+    let sets = [
+        "speed_kmh=30",
+        "duration_s=0.06",
+        "contact.friction.mu=1.0",
+        "wheel.spin=\"free\"",
+        "wheel.inertia_kg_m2=1.0",
+        "wheel.torque_nm={ t_s = [0.0, 0.02], torque_nm = [0.0, -300.0] }",
+        "output.mcap=true",
+        "output.plots=false",
+    ];
+    let mut args = vec!["simulate", "-o", out.to_str().unwrap()];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let (code, stdout, err) = util::run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("wheel (free spin)"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("hub.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name} in {header:?}"));
+    let (c_slip, c_w, c_phi, c_t, c_fx) = (col("slip_ratio"), col("wheel_speed_rad_per_s"), col("wheel_angle_rad"), col("drive_torque_nm"), col("fx_n"));
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let last = rows.last().unwrap();
+    assert!((last[c_t] + 300.0).abs() < 1e-9, "drive torque at the end {}", last[c_t]);
+    assert!(last[c_slip] < -1e-3 && last[c_fx] < 0.0, "braking: slip {} and Fx {} should be negative", last[c_slip], last[c_fx]);
+    // The angle is the integral of the speed (trapezoid of the CSV columns, to the scheme's
+    // one-step offset).
+    let dt = rows[1][0] - rows[0][0];
+    let integral: f64 = rows.windows(2).map(|p| 0.5 * (p[0][c_w] + p[1][c_w]) * dt).sum();
+    let span = last[c_phi] - rows[0][c_phi];
+    assert!((span - integral).abs() < 1e-3 * integral.abs(), "wheel angle {span} rad vs ∫Ω dt {integral} rad");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["wheel"]["spin"], "free");
+    assert!(summary["wheel"]["effective_rolling_radius_m"].as_f64().unwrap() > 0.2);
+    let mcap = std::fs::read(out.join("run.mcap")).unwrap();
+    assert!(mcap.windows(b"/wheel/spin".len()).any(|w| w == b"/wheel/spin"), "no /wheel/spin channel in the MCAP");
+}
+
+#[test]
+fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
+    let common = ["speed_kmh=60", BUMP, "duration_s=0.12", "contact.friction.mu=0.8", "contact.normal=\"road\"", "wheel.spin=\"free\""];
+    let run = |solver: &str| {
+        let mut sets = common.to_vec();
+        sets.push(solver);
+        util::records(&sim(&sets))
+    };
+    let modal = run("solver=\"modal\"");
+    let green = run("solver=\"green\"");
+    let rms = |x: &[f64]| {
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
+    };
+    let channels: [(&str, fn(&HubRecord) -> f64); 3] = [("Fx", |r| r.wrench[0]), ("Fz", |r| r.wrench[2]), ("wheel speed", |r| r.wheel.unwrap().speed_rad_per_s)];
+    for (name, f) in channels {
+        let x: Vec<f64> = modal.iter().map(f).collect();
+        let fluct = rms(&x);
+        let diff = (modal.iter().zip(&green).map(|(a, b)| (f(a) - f(b)).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
+        eprintln!("green vs modal, free wheel, {name}: RMS difference {diff:.3e} of {fluct:.4e} fluctuation");
+        assert!(fluct > 0.0, "{name}: no fluctuation");
+        assert!(diff < 0.01 * fluct, "{name}: RMS(modal − green) = {diff:.4e} vs RMS fluctuation {fluct:.4e}");
+    }
+}
