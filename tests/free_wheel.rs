@@ -18,8 +18,9 @@ fn last_mean(r: &[HubRecord], frac: f64, f: impl Fn(&HubRecord) -> f64) -> f64 {
     t.iter().map(f).sum::<f64>() / t.len() as f64
 }
 
+/// The hub's My (ISO 8855, tyre on hub): the tyre's moment on the rim that turns a free wheel.
 fn moment(r: &HubRecord) -> f64 {
-    r.wheel.unwrap().contact_moment_nm
+    r.wrench[4]
 }
 
 fn slip(r: &HubRecord) -> f64 {
@@ -35,7 +36,7 @@ const STEADY: f64 = 0.25;
 
 #[test]
 fn a_free_wheel_settles_at_the_spin_where_the_prescribed_spin_balances_its_torque() {
-    // Steady state of J dΩ/dt = T + M: the road's moment on the tyre equals −T. The free
+    // Steady state of J dΩ/dt = T + M: the tyre's moment on the rim (hub My) equals −T. The free
     // wheel must settle at the spin where a prescribed-spin run (no spin dynamics at all)
     // meets that moment, interpolated between two prescribed runs near it.
     //
@@ -63,7 +64,7 @@ fn a_free_wheel_settles_at_the_spin_where_the_prescribed_spin_balances_its_torqu
         let rec = run(true, Some(omega1));
         let omega_free = last_mean(&rec, STEADY, speed);
         let m_free = last_mean(&rec, STEADY, moment);
-        // The torque balance itself, steady: M = −T (ISO y moment of the road on the tyre).
+        // The torque balance itself, steady: My = −T (ISO y moment of the tyre on the hub).
         assert!((m_free + torque).abs() < 1e-3 * (torque.abs() + 10.0), "T = {torque} N·m: steady road moment {m_free:.5} N·m, expected {}", -torque);
         let (wa, wb) = (omega1, omega1 - 0.005);
         let (ma, mb) = (last_mean(&run(false, Some(wa)), STEADY, moment), last_mean(&run(false, Some(wb)), STEADY, moment));
@@ -169,4 +170,55 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
         assert!(fluct > 0.0, "{name}: no fluctuation");
         assert!(diff < 0.01 * fluct, "{name}: RMS(modal − green) = {diff:.4e} vs RMS fluctuation {fluct:.4e}");
     }
+}
+
+/// Open finding (issue 15): this balance does not hold, and the gap is not numerical noise.
+/// Free rolling, 30 km/h, μ = 1, 1.2 s, means over the last 0.3 s (2026-12-16):
+///
+/// | damping | −vΣF_x | damping (from η) | friction (sliding) |
+/// |---|---|---|---|
+/// | α = 750 /s (default) | 247.3 W | 282.9 W | 102.5 W |
+/// | β = 2e-5 s | 11.1 W | 16.0 W | 91.9 W |
+/// | none | −1.4 W | 0 | 96.7 W |
+///
+/// Undamped, nothing is put in, yet the sliding tread dissipates about 97 W: in steady state
+/// the tangential forces take that much from the material flowing through the patch
+/// (Σ f·Ω∂u/∂θ), and the rim-fixed linear model carries no matching work: its energy
+/// identity holds for the modal rates (q̇ᵀBᵀf), not for the material's convective rate in
+/// a steady Eulerian state. (The frictionless balance in hub_force.rs needed the
+/// second-order moment Σ F u_x and reaches 2 %.) Ignored until the brush's energy is made
+/// consistent with the modal model; run it with `--ignored` to see the numbers.
+#[test]
+#[ignore = "open finding: the brush dissipates without input in free rolling (see the doc comment)"]
+fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
+    // Free rolling on a level road, no torque, steady: the road (a drum) drives the tyre, and
+    // the power it puts in, −v ΣF_x (the road's forces on the tyre, e1 x), is dissipated by
+    // the material damping (computed independently from the response: the modal damping on
+    // the body-frame rate of u = Φη, crate::hub_force::ring_dissipation) and by the sliding
+    // tread elements. The mean hub Fx is then minus the rolling-resistance force P / v.
+    let mut sets = COMMON.to_vec();
+    sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
+    let first = util::records(&sim(&sets));
+    let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
+    let start = format!("wheel.spin_rad_per_s={omega1:e}");
+    sets.extend([start.as_str(), "output.frame_rate_hz=100"]);
+    let s = sim(&sets);
+    let out = s.run(None, |_| {}).unwrap();
+    let rec = &out.records;
+    let fr = out.frames.as_ref().unwrap();
+    let m = s.base.n_modes();
+    let eta = &fr.eta[(fr.t_s.len() - 1) * m..];
+    let p_damp = crate::hub_force::ring_dissipation(&s, eta);
+    let p_fric = last_mean(rec, STEADY, |x| x.friction_power_w);
+    let p_in = -s.speed_m_per_s * last_mean(rec, STEADY, |x| x.shear_force_n);
+    let fx = last_mean(rec, STEADY, |x| x.fx_momentum_n);
+    let my = last_mean(rec, STEADY, moment);
+    let mc = last_mean(rec, STEADY, |x| x.wheel.unwrap().contact_moment_nm);
+    eprintln!(
+        "free rolling: power in {p_in:.4} W = −v·ΣF_x; damping {p_damp:.4} W + friction {p_fric:.4} W = {:.4} W (gap {:.2e}); hub Fx {fx:.4} N, My {my:.5} N·m, road moment on the deformed patch {mc:.5} N·m",
+        p_damp + p_fric,
+        (p_in - p_damp - p_fric) / p_in
+    );
+    assert!((p_in - p_damp - p_fric).abs() < 1e-3 * p_in, "power in {p_in} W vs damping {p_damp} W + friction {p_fric} W");
+    assert!((fx + (p_damp + p_fric) / s.speed_m_per_s).abs() < 1e-3 * fx.abs(), "hub Fx {fx} N vs −(P_damp + P_fric)/v");
 }

@@ -130,7 +130,7 @@ fn imported_inflated_torus_at_rest_gives_the_contact_resultant_both_ways() {
 /// Dissipation `ξᵀ D ξ` of the modal damping on the body-frame rate of `u = Φη`, with
 /// `ξ = ΦᵀM u̇_c` and `u̇_c = Ω(∂u/∂θ + Ĵu)` computed on the full field (spectral ∂/∂θ along
 /// the ring, Ĵu = (u_y, −u_x)), not from the model's operators.
-fn ring_dissipation(s: &Simulation, eta: &[f64]) -> f64 {
+pub(crate) fn ring_dissipation(s: &Simulation, eta: &[f64]) -> f64 {
     let b = &s.base;
     let (m, nd) = (b.n_modes(), b.n_dofs());
     let u: Vec<f64> = (0..nd).map(|i| (0..m).map(|k| b.phi[(i, k)] * eta[k]).sum()).collect();

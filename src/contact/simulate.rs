@@ -63,7 +63,9 @@ pub struct WheelSample {
     /// The drive torque on the wheel, N·m (> 0 drives; 0 for a prescribed spin, which takes
     /// whatever torque it needs: the hub's My).
     pub torque_nm: f64,
-    /// The road's moment on the tyre about the axle, ISO 8855 (about the hub's y, left), N·m.
+    /// The road's moment on the tyre about the axle on the points' deformed positions, ISO 8855
+    /// (about the hub's y, left), N·m. The hub's My (the linear rim reactions) differs from it by
+    /// the second-order moment of the patch's deformation.
     pub contact_moment_nm: f64,
 }
 

@@ -197,9 +197,11 @@ impl<'a> Stepper<'a> {
             shear = gen.shear_total_n(nc);
             if let Some(b) = gen.brush.as_ref() {
                 friction_power = b.dissipation_w;
-                // The wheel: the spin of this step, the road's moment on it, and (free) its
-                // advance to the next step.
+                // The wheel: the spin of this step, the road's moment on the tyre, and (free)
+                // its advance to the next step under the tyre's moment on the rim (the rim
+                // reactions' Mz; the road's moment where a base has no rim rows).
                 let m_z = gen.moment_z(&sim.points.x_m, &sim.points.y_m);
+                let m_rim = if sim.rim_rows.is_empty() { m_z } else { self.rim[5] };
                 let r = sim.base.rolling_radius_m;
                 let v = sim.speed_m_per_s;
                 let sample = match self.spin.as_mut() {
@@ -211,7 +213,7 @@ impl<'a> Stepper<'a> {
                             torque_nm: sp.torque.at(t),
                             contact_moment_nm: -m_z,
                         };
-                        sp.advance(t, m_z, sim.dt_s);
+                        sp.advance(t, m_rim, sim.dt_s);
                         s
                     }
                     None => {

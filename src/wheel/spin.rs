@@ -1,22 +1,30 @@
 //! The rim's spin about the axle as a degree of freedom: a free wheel with its polar inertia
 //! under a drive or brake torque (`[wheel] spin = "free"`).
 //!
-//! The wheel (rim and tyre as one rigid body about the axle) obeys
+//! The wheel obeys
 //!
 //! ```text
-//! J dΩ/dt = T_z + M_z,      M_z = Σ_i (p_i × f_i)·ẑ,      T_z = −torque_nm
+//! J dΩ/dt = T_z + M_z,      T_z = −torque_nm
 //! ```
 //!
-//! with `f_i` the road's force on the tyre at contact point i (normal and tangential) and
-//! `p_i = X_i + u_i` the point's deformed position from the hub (e1: x forward, y up). A
-//! forward-rolling wheel turns at Ω < 0, so a positive `torque_nm` (drive) is a moment about
-//! −z. The rotating modal model stays linearised about the nominal spin Ω₀ (the spin the run
-//! starts at, by default the free-rolling −v/r): the spin's change `Ω − Ω₀` enters the tread's
-//! slip velocity exactly (the brush's rigid term and its transport), while the gyroscopic and
-//! centrifugal matrices keep Ω₀ and the inertial load of the spin's acceleration on the
-//! tyre's modes is left out — corrections of relative order |Ω − Ω₀|/|Ω₀|, i.e. the slip ratio.
-//! The tyre's deformation carries no net angular momentum change in steady rolling, so the
-//! steady torque balance `T_z + M_z = 0` is exact.
+//! with `M_z` the tyre's moment on the rim about the axle: the rim reactions' moment of the
+//! modal model (stiffness, prestress and the rim's share of the damping), the same moment the
+//! hub wrench reports (ISO My = −M_z). A forward-rolling wheel turns at Ω < 0 (e1: x forward,
+//! y up, z along the axle), so a positive `torque_nm` (drive) is a moment about −z. In steady
+//! rolling the hub's My is then −T exactly, 0 for free rolling, and the energy of the linear
+//! model balances: the road's power plus T·Ω equals the damping and friction dissipation.
+//!
+//! Approximations: J is the whole wheel's polar inertia (rim and tyre: the tyre's rigid
+//! rotation with the rim is not a mode of the rim-fixed base). The rotating modal model stays
+//! linearised about the nominal spin Ω₀ (the spin the run starts at, by default −v/r): the
+//! spin's change `Ω − Ω₀` enters the tread's slip velocity exactly (the brush's rigid term and
+//! its transport), while the gyroscopic and centrifugal matrices keep Ω₀ and the inertial load
+//! of the spin's acceleration on the tyre's modes is left out: corrections of relative order
+//! |Ω − Ω₀|/|Ω₀|, i.e. the slip ratio (start a run at the spin it settles at to remove them).
+//! The linear rim reactions miss the second-order moment of the patch's deformation
+//! (`Σ (u × f)·ẑ`, the normal forces on the tangential displacement and the tangential forces
+//! on the radial one): `hub.csv`'s `contact_moment_nm` gives the road's moment on the deformed
+//! positions for comparison.
 //!
 //! Time stepping (symplectic Euler): step n's contact uses Ω_n; then
 //! `Ω_{n+1} = Ω_n + Δt (T_z(t_n) + M_z,n) / J` and `φ_{n+1} = φ_n + Δt Ω_{n+1}`. With the
@@ -113,8 +121,7 @@ impl FreeSpin {
         -self.torque.at(t)
     }
 
-    /// One step: the contact moment `m_z` (road on tyre, about +z through the hub) of step n
-    /// at time t.
+    /// One step: `m_z` the tyre's moment on the rim (about +z of e1) of step n at time t.
     pub fn advance(&mut self, t: f64, m_z: f64, dt: f64) {
         self.omega += dt * (self.torque_z(t) + m_z) / self.inertia_kg_m2;
         self.angle += dt * self.omega;
