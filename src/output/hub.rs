@@ -95,6 +95,9 @@ fn stat(x: impl Iterator<Item = f64> + Clone) -> Stat {
 /// The summary's statement of what the rolling-resistance coefficient is.
 pub const ROLLING_RESISTANCE_ORIGIN: &str = "viscous damping only (material damping on the body-frame rate): it grows with speed, unlike a real tyre's 0.008-0.012";
 
+/// The same with friction: the sliding tread adds its loss.
+pub const ROLLING_RESISTANCE_ORIGIN_FRICTION: &str = "viscous damping (on the body-frame rate) and the sliding tread (friction); the damping part grows with speed";
+
 /// The run summary (summary.json and the human-readable print).
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -119,9 +122,10 @@ pub struct Summary {
     pub mz_nm: Stat,
     pub peak_contact_force_n: f64,
     pub mean_contact_length_m: f64,
-    /// −mean(My): the moment resisting rolling, N·m.
+    /// The moment resisting rolling, N·m: −mean(My) for a prescribed spin, the force times the
+    /// hub height for a free wheel.
     pub rolling_resistance_moment_nm: f64,
-    /// −mean(My) / hub height, N.
+    /// −mean(My) / hub height for a prescribed spin; −mean(Fx) for a free wheel (My = −T), N.
     pub rolling_resistance_force_n: f64,
     /// rolling_resistance_force_n / mean(Fz).
     pub rolling_resistance_coefficient: f64,
@@ -275,7 +279,9 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
     let mom = r.iter().map(|x| (x.wrench[2] - x.fz_momentum_n).abs()).fold(0.0, f64::max) / fzmax;
     let simulated = r.last().map(|x| x.t_s).unwrap_or(0.0);
     let hub = sim.statics.hub_height_m.abs().max(1e-9);
-    let rr_force = -my.mean / hub;
+    // A prescribed spin takes the rolling resistance as a moment (the rig's drive torque, −My);
+    // a free wheel turns with My = −T, and the resistance is the horizontal force, −Fx.
+    let rr_force = if sim.free_spin.is_some() { -ch(0).mean } else { -my.mean / hub };
     let sc = &sim.scenario;
     Summary {
         scenario: sc.source.display().to_string(),
@@ -299,10 +305,10 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         mz_nm: ch(5),
         peak_contact_force_n: r.iter().map(|x| x.contact_force_n).fold(0.0, f64::max),
         mean_contact_length_m: r.iter().map(|x| x.contact_length_m).sum::<f64>() / r.len().max(1) as f64,
-        rolling_resistance_moment_nm: -my.mean,
+        rolling_resistance_moment_nm: rr_force * hub,
         rolling_resistance_force_n: rr_force,
         rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
-        rolling_resistance_origin: ROLLING_RESISTANCE_ORIGIN.into(),
+        rolling_resistance_origin: if sc.contact.friction.mu > 0.0 { ROLLING_RESISTANCE_ORIGIN_FRICTION } else { ROLLING_RESISTANCE_ORIGIN }.into(),
         mean_minus_fx_n: -ch(0).mean,
         contact_normal: format!("{:?}", sim.normal_mode).to_lowercase(),
         friction_mu: sc.contact.friction.mu,
