@@ -54,12 +54,16 @@ fn main() {
         );
         let _ = std::fs::remove_dir_all(&dir);
     }
-    // The default scenario with friction and road normals against without (modal path, 100
-    // modes, one thread): `ROLLTYRE_BENCH_FRICTION=0` skips it.
+    // The default scenario with friction and road normals, and with a free wheel, against
+    // without (modal path, 100 modes, one thread): `ROLLTYRE_BENCH_FRICTION=0` skips it.
     if std::env::var("ROLLTYRE_BENCH_FRICTION").map(|v| v != "0").unwrap_or(true) {
         for (label, extra) in [
             ("frictionless, vertical", vec![]),
             ("friction mu = 0.8, road normals", vec!["contact.friction.mu=0.8".to_string(), "contact.normal=\"road\"".to_string()]),
+            (
+                "friction mu = 0.8, road normals, free wheel",
+                vec!["contact.friction.mu=0.8".to_string(), "contact.normal=\"road\"".to_string(), "wheel.spin=\"free\"".to_string()],
+            ),
         ] {
             let mut sets = vec![format!("duration_s={duration}")];
             sets.extend(extra);

@@ -76,6 +76,23 @@ pub struct Brush {
     pub sliding: usize,
     /// What a changing spin needs ([`Brush::set_spin`]).
     kin: SpinKinematics,
+    /// Scratch of [`Brush::solve`] (allocated once: nt·Nc unknowns at most).
+    scratch: BrushScratch,
+}
+
+/// The stick/slip solve's buffers.
+struct BrushScratch {
+    b: Vec<f64>,
+    active: Vec<usize>,
+    idx: Vec<usize>,
+    rhs: Vec<f64>,
+    lu: SmallLu,
+}
+
+impl BrushScratch {
+    fn new(n: usize) -> BrushScratch {
+        BrushScratch { b: vec![0.0; n], active: Vec::with_capacity(n), idx: Vec::with_capacity(n), rhs: Vec::with_capacity(n), lu: SmallLu::with_capacity(n) }
+    }
 }
 
 /// The points' undeformed positions, angles and lines, and the step's road travel: what the
@@ -214,14 +231,15 @@ impl Brush {
     pub fn solve(&mut self, fn_: &[f64], t: &[[[f64; 3]; 2]], tt: &[f64], bn: &[f64], ft: &mut [f64], max_iter: usize) -> BrushStats {
         let (nc, nt) = (self.nc, self.nt);
         let n = nc * nt;
+        let BrushScratch { b, active, idx, rhs, lu } = &mut self.scratch;
         // Trial offsets b = t·base + bn.
-        let mut b = vec![0.0; n];
         for c in 0..nt {
             for i in 0..nc {
                 b[c * nc + i] = dot(&t[i][c], &self.base[i]) + bn[c * nc + i];
             }
         }
-        let active: Vec<usize> = (0..nc).filter(|&i| fn_[i] > 0.0).collect();
+        active.clear();
+        active.extend((0..nc).filter(|&i| fn_[i] > 0.0));
         for i in 0..nc {
             if fn_[i] <= 0.0 {
                 self.state[i] = State::Stick;
@@ -230,14 +248,18 @@ impl Brush {
                 }
             }
         }
-        let idx: Vec<usize> = (0..nt).flat_map(|c| active.iter().map(move |&i| c * nc + i)).collect();
+        idx.clear();
+        for c in 0..nt {
+            idx.extend(active.iter().map(|&i| c * nc + i));
+        }
         let na = idx.len();
         let mut it = 0;
         loop {
             it += 1;
             // The linear system over the active unknowns.
-            let mut a = vec![0.0; na * na];
-            let mut rhs = vec![0.0; na];
+            let a = lu.matrix_mut(na);
+            rhs.clear();
+            rhs.resize(na, 0.0);
             for (p, &row) in idx.iter().enumerate() {
                 let i = row % nc;
                 let c = row / nc;
@@ -257,7 +279,8 @@ impl Brush {
                 }
             }
             if na > 0 {
-                SmallLu::new(na, a).solve_in_place(&mut rhs);
+                lu.factor();
+                lu.solve_in_place(rhs);
             }
             for (p, &row) in idx.iter().enumerate() {
                 ft[row] = rhs[p];
@@ -265,14 +288,14 @@ impl Brush {
             // Each point's stick trial with the others' forces as they are:
             // F_tr = −(I + k T_ii)⁻¹ k (b_i + Σ_{j≠i} T_ij F_j).
             let mut changed = false;
-            for &i in &active {
+            for &i in active.iter() {
                 let k = self.k[i];
                 let mut e = [0.0; 2];
                 let mut tii = [[0.0; 2]; 2];
                 for c in 0..nt {
                     let row = c * nc + i;
                     let mut s = b[row];
-                    for &col in &idx {
+                    for &col in idx.iter() {
                         s += tt[row * n + col] * ft[col];
                     }
                     for d in 0..nt {
@@ -381,6 +404,7 @@ impl BrushSetup {
             dissipation_w: 0.0,
             sliding: 0,
             kin: self.kin.clone(),
+            scratch: BrushScratch::new(nc * nt),
         }
     }
 }

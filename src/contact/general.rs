@@ -42,6 +42,10 @@ pub struct General {
     ft_new: Vec<f64>,
     bn: Vec<f64>,
     pub brush: Option<Brush>,
+    /// The frames' tangents (for the brush) and the points' displacement at the step's end:
+    /// scratch, kept so that the step allocates nothing.
+    frames_t: Vec<[[f64; 3]; 2]>,
+    u_end: Vec<[f64; 3]>,
 }
 
 impl General {
@@ -65,6 +69,8 @@ impl General {
             ft_new: vec![0.0; nt * nc],
             bn: vec![0.0; nt * nc],
             brush: sim.brush.as_ref().map(|b| b.start(nt)),
+            frames_t: vec![Frame::LEVEL.t; nc],
+            u_end: vec![[0.0; 3]; nc],
         }
     }
 
@@ -134,6 +140,7 @@ impl General {
             if fr != self.frames[i] {
                 changed = true;
                 self.frames[i] = fr;
+                self.frames_t[i] = fr.t;
             }
             self.rc[i] = self.cart(r, nc, i);
         }
@@ -196,9 +203,8 @@ impl General {
                     self.bn[c * nc + i] = t[0] * u[0] + t[1] * u[1] + t[2] * u[2];
                 }
             }
-            let frames_t: Vec<[[f64; 3]; 2]> = self.frames.iter().map(|fr| fr.t).collect();
             let br = self.brush.as_mut().expect("friction");
-            let bs: BrushStats = br.solve(f, &frames_t, &self.tmat, &self.bn, &mut self.ft_new, max_outer);
+            let bs: BrushStats = br.solve(f, &self.frames_t, &self.tmat, &self.bn, &mut self.ft_new, max_outer);
             if !bs.converged {
                 return Err(ContactError::Numerical(format!(
                     "t = {t_s:.6} s (step {step}): the stick/slip sets did not settle in {} iterations (contact.friction.max_iter)",
@@ -227,16 +233,12 @@ impl General {
             return;
         }
         apply(h0, &self.fcart, &mut self.ucart);
-        let u: Vec<[f64; 3]> = (0..nc)
-            .map(|i| {
-                let h = self.cart(&self.ucart, nc, i);
-                [self.rc[i][0] + h[0], self.rc[i][1] + h[1], self.rc[i][2] + h[2]]
-            })
-            .collect();
-        let frames_t: Vec<[[f64; 3]; 2]> = self.frames.iter().map(|fr| fr.t).collect();
-        let ft = self.ft.clone();
+        for i in 0..nc {
+            let h = self.cart(&self.ucart, nc, i);
+            self.u_end[i] = [self.rc[i][0] + h[0], self.rc[i][1] + h[1], self.rc[i][2] + h[2]];
+        }
         let br = self.brush.as_mut().unwrap();
-        br.commit(&u, &self.rc, f, &frames_t, &ft, dt_s);
+        br.commit(&self.u_end, &self.rc, f, &self.frames_t, &self.ft, dt_s);
     }
 
     /// After [`General::commit`]: the moment about the hub's axis (+z of e1) of the road's

@@ -99,6 +99,9 @@ pub struct PartitionedHistory {
     c2r: Arc<dyn ComplexToReal<f64>>,
     buf: Vec<f64>,
     acc: Vec<Complex<f64>>,
+    /// The FFTs' scratch (so that a block allocates nothing).
+    scratch_fwd: Vec<Complex<f64>>,
+    scratch_inv: Vec<Complex<f64>>,
 }
 
 impl PartitionedHistory {
@@ -149,10 +152,12 @@ impl PartitionedHistory {
             prev: vec![0.0; nc * b],
             pos: 0,
             tail: vec![0.0; nc * b],
-            r2c,
-            c2r,
+            r2c: r2c.clone(),
+            c2r: c2r.clone(),
             buf,
             acc: vec![Complex::new(0.0, 0.0); b + 1],
+            scratch_fwd: r2c.make_scratch_vec(),
+            scratch_inv: c2r.make_scratch_vec(),
         }
     }
 
@@ -161,15 +166,13 @@ impl PartitionedHistory {
     fn finish_block(&mut self) {
         let (nc, b) = (self.nc, self.b);
         if self.parts > 1 {
-            let mut newest = Vec::with_capacity(nc);
-            for c in 0..nc {
+            // The oldest block's spectra are overwritten with the newest (no allocation).
+            let mut newest = self.spec.pop_back().expect("parts > 1 keeps parts − 1 spectra");
+            for (c, s) in newest.iter_mut().enumerate() {
                 self.buf[..b].copy_from_slice(&self.prev[c * b..(c + 1) * b]);
                 self.buf[b..].copy_from_slice(&self.cur[c * b..(c + 1) * b]);
-                let mut s = self.r2c.make_output_vec();
-                self.r2c.process(&mut self.buf, &mut s).expect("FFT sizes are fixed");
-                newest.push(s);
+                self.r2c.process_with_scratch(&mut self.buf, s, &mut self.scratch_fwd).expect("FFT sizes are fixed");
             }
-            self.spec.pop_back();
             self.spec.push_front(newest);
             let scale = 1.0 / (2 * b) as f64;
             for a in 0..nc {
@@ -186,7 +189,7 @@ impl PartitionedHistory {
                 // realfft wants the DC and Nyquist bins real.
                 self.acc[0].im = 0.0;
                 self.acc[b].im = 0.0;
-                self.c2r.process(&mut self.acc, &mut self.buf).expect("FFT sizes are fixed");
+                self.c2r.process_with_scratch(&mut self.acc, &mut self.buf, &mut self.scratch_inv).expect("FFT sizes are fixed");
                 for i in 0..b {
                     self.tail[a * b + i] = self.buf[b + i] * scale;
                 }

@@ -20,7 +20,14 @@ pub struct NewtonStats {
     pub converged: bool,
 }
 
-/// Solver with its scratch (allocation-free after construction, except refactorisations).
+/// One cached factorisation of the active block.
+struct CacheSlot {
+    mask: Vec<bool>,
+    act: Vec<usize>,
+    lu: SmallLu,
+}
+
+/// Solver with its scratch (allocation-free after construction, refactorisations included).
 pub struct Newton {
     pub tol_n: f64,
     pub max_iter: usize,
@@ -28,10 +35,12 @@ pub struct Newton {
     resid: Vec<f64>,
     slope: Vec<f64>,
     mask: Vec<bool>,
-    /// For γ = 1: the factorised active blocks `J_AA` of the last few active sets (indices and
-    /// LU), most recent first. Points at the edges of the patch come and go, so the active set
-    /// flips between a handful of states.
-    cached: Vec<(Vec<bool>, Vec<usize>, SmallLu)>,
+    /// For γ = 1: the factorised active blocks `J_AA` of the last few active sets (mask,
+    /// indices and LU), most recent first; `cached_len` of the slots hold one. Points at the
+    /// edges of the patch come and go, so the active set flips between a handful of states.
+    /// The slots are allocated once (n × n each), so a miss refactorises in place.
+    cached: Vec<CacheSlot>,
+    cached_len: usize,
     rhs: Vec<f64>,
     step: Vec<f64>,
 }
@@ -45,7 +54,10 @@ impl Newton {
             resid: vec![0.0; n],
             slope: vec![0.0; n],
             mask: vec![false; n],
-            cached: Vec::new(),
+            cached: (0..CACHED_FACTORISATIONS)
+                .map(|_| CacheSlot { mask: vec![false; n], act: Vec::with_capacity(n), lu: SmallLu::with_capacity(n) })
+                .collect(),
+            cached_len: 0,
             rhs: vec![0.0; n],
             step: vec![0.0; n],
         }
@@ -69,7 +81,7 @@ impl Newton {
 
     /// Forget the cached factorisations (the compliance `h0` changed, e.g. with the normals).
     pub fn clear_cache(&mut self) {
-        self.cached.clear();
+        self.cached_len = 0;
     }
 
     #[inline(always)]
@@ -108,26 +120,29 @@ impl Newton {
             for i in 0..n {
                 self.step[i] = if self.mask[i] { 0.0 } else { -self.resid[i] };
             }
-            let hit = if linear { self.cached.iter().position(|(m, _, _)| *m == self.mask) } else { None };
+            let hit = if linear { self.cached[..self.cached_len].iter().position(|c| c.mask == self.mask) } else { None };
             if let Some(k) = hit {
                 self.cached[..=k].rotate_right(1);
             } else {
-                let act: Vec<usize> = (0..n).filter(|&i| self.mask[i]).collect();
-                let na = act.len();
-                let mut j = vec![0.0; na * na];
-                for (b, &cb) in act.iter().enumerate() {
+                // Refill the least recent slot (the only one without caching), in place.
+                self.cached_len = if linear { (self.cached_len + 1).min(CACHED_FACTORISATIONS) } else { 1 };
+                self.cached[..self.cached_len].rotate_right(1);
+                let slot = &mut self.cached[0];
+                slot.mask.copy_from_slice(&self.mask);
+                slot.act.clear();
+                slot.act.extend((0..n).filter(|&i| self.mask[i]));
+                let na = slot.act.len();
+                let j = slot.lu.matrix_mut(na);
+                for (b, &cb) in slot.act.iter().enumerate() {
                     let col = h0.col_as_slice(cb);
-                    for (a, &ra) in act.iter().enumerate() {
+                    for (a, &ra) in slot.act.iter().enumerate() {
                         j[a * na + b] = self.slope[ra] * col[ra];
                     }
                     j[b * na + b] += 1.0;
                 }
-                if self.cached.len() == CACHED_FACTORISATIONS || !linear {
-                    self.cached.pop();
-                }
-                self.cached.insert(0, (self.mask.clone(), act, SmallLu::new(na, j)));
+                slot.lu.factor();
             }
-            let (_, act, lu) = &self.cached[0];
+            let CacheSlot { act, lu, .. } = &self.cached[0];
             if !act.is_empty() {
                 // rhs_A = −R_A − s_A H₀[A, I] ΔF_I.
                 // Usually no inactive force moves (they are 0 and stay 0).
@@ -157,27 +172,54 @@ impl Newton {
 
 /// Dense LU with partial pivoting for the small active blocks of one contact step (tens of
 /// unknowns), row-major, without the dispatch overhead a general library pays per call.
-/// [`SmallLu::solve_in_place`] is checked against faer's solver in the tests.
+/// Reusable: [`SmallLu::matrix_mut`] hands out the n × n storage (within the capacity it was
+/// made with, no allocation), [`SmallLu::factor`] factorises it in place, and the pivots are
+/// kept as row swaps so that [`SmallLu::solve_in_place`] needs no scratch.
+/// Checked against faer's solver in the tests.
 #[derive(Debug, Clone)]
 pub struct SmallLu {
     n: usize,
     lu: Vec<f64>,
-    perm: Vec<usize>,
+    /// Row k was swapped with row `piv[k]` at elimination step k.
+    piv: Vec<usize>,
 }
 
 impl SmallLu {
     /// Factorise the row-major n × n matrix `a`. A zero pivot leaves a zero there and the
     /// solve then returns non-finite values, which the Newton loop reports.
-    pub fn new(n: usize, mut a: Vec<f64>) -> SmallLu {
+    pub fn new(n: usize, a: Vec<f64>) -> SmallLu {
         assert_eq!(a.len(), n * n, "SmallLu: matrix is not n × n");
-        let mut perm: Vec<usize> = (0..n).collect();
+        let mut lu = SmallLu { n, lu: a, piv: vec![0; n] };
+        lu.factor();
+        lu
+    }
+
+    /// Storage for matrices up to `n_max` × `n_max`, nothing factorised yet.
+    pub fn with_capacity(n_max: usize) -> SmallLu {
+        SmallLu { n: 0, lu: Vec::with_capacity(n_max * n_max), piv: Vec::with_capacity(n_max) }
+    }
+
+    /// The row-major n × n matrix to fill (zeroed), for [`SmallLu::factor`].
+    pub fn matrix_mut(&mut self, n: usize) -> &mut [f64] {
+        self.n = n;
+        self.lu.clear();
+        self.lu.resize(n * n, 0.0);
+        self.piv.clear();
+        self.piv.resize(n, 0);
+        &mut self.lu
+    }
+
+    /// Factorise the matrix in place.
+    pub fn factor(&mut self) {
+        let n = self.n;
+        let a = &mut self.lu;
         for k in 0..n {
             let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs())).unwrap_or(k);
+            self.piv[k] = p;
             if p != k {
                 for c in 0..n {
                     a.swap(k * n + c, p * n + c);
                 }
-                perm.swap(k, p);
             }
             let piv = a[k * n + k];
             for i in k + 1..n {
@@ -192,13 +234,15 @@ impl SmallLu {
                 }
             }
         }
-        SmallLu { n, lu: a, perm }
     }
 
-    /// Solve `A x = b` in place (`b` becomes `x`).
+    /// Solve `A x = b` in place (`b` becomes `x`; its first n entries).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.n;
-        let mut x: Vec<f64> = self.perm.iter().map(|&p| b[p]).collect();
+        let x = &mut b[..n];
+        for (k, &p) in self.piv.iter().enumerate() {
+            x.swap(k, p);
+        }
         for i in 0..n {
             let row = &self.lu[i * n..i * n + i];
             let s: f64 = row.iter().zip(&x[..i]).map(|(l, v)| l * v).sum();
@@ -209,6 +253,5 @@ impl SmallLu {
             let s: f64 = row.iter().zip(&x[i + 1..]).map(|(u, v)| u * v).sum();
             x[i] = (x[i] - s) / self.lu[i * n + i];
         }
-        b[..n].copy_from_slice(&x);
     }
 }

@@ -202,10 +202,13 @@ impl Simulation {
         let mut stepper = Stepper::new(self);
         let mut records = Vec::with_capacity(self.n_steps);
         let mut forces = Vec::with_capacity(self.n_steps * nc);
-        let mut shear = Vec::new();
+        // Every output buffer sized for the whole run, so that the loop does not reallocate.
+        let nt_shear = if self.brush.is_some() { if self.dirs == 3 { 2 } else { 1 } } else { 0 };
+        let mut shear = Vec::with_capacity(self.n_steps * nt_shear * nc);
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
-        let mut frames = (stride > 0).then(|| Frames { t_s: Vec::new(), eta: Vec::new() });
+        let n_frames = if stride > 0 { self.n_steps / stride + 1 } else { 0 };
+        let mut frames = (stride > 0).then(|| Frames { t_s: Vec::with_capacity(n_frames), eta: Vec::with_capacity(n_frames * self.base.n_modes()) });
         let mut cut = None;
         let mut failure: Option<Error> = None;
         let report_every = (self.n_steps / 100).max(1);
