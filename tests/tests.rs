@@ -6,6 +6,7 @@ mod road;
 mod frequency;
 mod contact;
 mod contact_beyond;
+mod contact_limits;
 mod mcap;
 mod fe;
 mod robustness;
