@@ -11,6 +11,8 @@ fn cleat_road() -> String {
     format!("road={}", toml::Value::String(p.to_string_lossy().into_owned()))
 }
 
+const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
+
 /// Solve `A x = b` in place (dense, partial pivoting; `a` row-major n × n).
 fn gauss(mut a: Vec<f64>, n: usize, b: &mut [f64]) {
     for c in 0..n {
@@ -226,4 +228,162 @@ fn at_walking_pace_the_cleat_run_is_the_static_contact_solve_at_each_position() 
     assert!(fz1 < 0.005 * fz, "1 km/h: |Fz run − static| up to {fz1} N, expected < {} N", 0.005 * fz);
     assert!(fx1 < 0.01 * fz, "1 km/h: |Fx run − static| up to {fx1} N, expected < {} N", 0.01 * fz);
     assert!(fx2 < 0.7 * fx1 && fz2 < 0.7 * fz1 && pt2 < 0.7 * pt1, "halving the speed did not shrink the difference: Fx {fx1} → {fx2} N, Fz {fz1} → {fz2} N, points {pt1} → {pt2} N");
+}
+
+/// One steady run at 30 km/h on a level road, μ = 1, spin Ω = −(1 + κ) v / r.
+struct Steady {
+    fx: f64,
+    fz: f64,
+    length_m: f64,
+    /// Normal and tangential (longitudinal) forces per point at the last step.
+    fn_last: Vec<f64>,
+    ft_last: Vec<f64>,
+}
+
+/// 0.4 s: the shear builds up with the relaxation length σ = C_κ/k_cx of the brush on this
+/// soft carcass (about 1 m, 0.13 s at 30 km/h), so 0.08 s is far from steady; averaged over
+/// the last 0.05 s, checked against the 0.05 s before (to `drift_of_fz` × Fz).
+fn steady_at(kappa: f64, drift_of_fz: f64) -> Steady {
+    let v = 30.0 / 3.6;
+    let r0 = util::default_sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 + kappa) * v / r0);
+    let sim = util::default_sim(&["speed_kmh=30", FLAT, "duration_s=0.4", &spin, "contact.friction.mu=1.0", "sample_rate_hz=10000"]);
+    let out = sim.run(None, |_| {}).unwrap();
+    let nc = sim.points.len();
+    let r = &out.records;
+    let w = r.len() / 8;
+    let mean = |x: &[HubRecord], f: &dyn Fn(&HubRecord) -> f64| x.iter().map(f).sum::<f64>() / x.len() as f64;
+    let last = &r[r.len() - w..];
+    let prev = &r[r.len() - 2 * w..r.len() - w];
+    let (fx, fx_prev) = (mean(last, &|x| x.wrench[0]), mean(prev, &|x| x.wrench[0]));
+    let fz = mean(last, &|x| x.wrench[2]);
+    eprintln!("κ = {kappa:+.5}: Fx {fx:.1} N (0.05 s before: {fx_prev:.1}), Fz {fz:.1} N");
+    assert!((fx - fx_prev).abs() < drift_of_fz * fz, "κ = {kappa}: not steady: Fx {fx_prev} → {fx} N");
+    Steady {
+        fx,
+        fz,
+        length_m: mean(last, &|x| x.contact_length_m),
+        fn_last: out.forces[out.forces.len() - nc..].to_vec(),
+        ft_last: out.shear[out.shear.len() - nc..].to_vec(),
+    }
+}
+
+/// **Slip stiffness.** The slope dFx/dκ of the rolling run (30 km/h, μ = 1, level road, spin
+/// Ω = −(1 + κ) v / r prescribed), by a central difference of two steady runs about the
+/// free-rolling spin, against the brush model on this tyre's tread and carcass.
+///
+/// Brush (rigid carcass): a tread element entering the patch at its leading edge with no
+/// deflection and sticking is deflected, at arc distance d behind the edge, by
+/// `q = −κ d / (1 + κ)²` per unit change of κ (the road moves `r Δθ / (1 + κ)` while the
+/// material travels one spacing `Δθ`), so with the tread stiffness per unit length
+/// `c_p = k_t / (r Δθ)` (k_t per point, r Δθ the points' arc spacing) and the patch length 2a,
+/// `C_κ = ∫₀^{2a} c_p d dd = 2 c_p a²` (Pacejka's brush slip stiffness).
+///
+/// Carcass: the steady state in the Eulerian frame is the static problem with K(Ω), so the
+/// points move by `u = H(0, Ω) f` (computed here from the rotating model's K(Ω)). Between a
+/// point i and its upstream neighbour j the element's deflection grows by the road's travel
+/// and the carcass's displacement difference, `δq_i = δq_j − δκ Δs_ij/(1 + κ)² + δu_x,i − δu_x,j`
+/// (`δq = 0` entering the patch); a sticking element gives `δF_t = −k_t δq`, a sliding one
+/// `δF_t = μ δF_n` along its sliding direction; `δF_n = −k_n δu_y` (level road). One linear
+/// system, solved here, with the stick/slip state of the free-rolling run's last step. A
+/// *uniform* carcass shift (the belt turning on its foundation) cancels in `u_x,i − u_x,j`: in
+/// the steady state the carcass's compliance to a uniform longitudinal load is not in series
+/// with the brush — it sets the relaxation length `σ = C_κ / k_cx` instead (printed, with the
+/// series formula `1/(1/C + 1/(k_cx a))` for comparison). Only the carcass's deformation
+/// within the patch, and the sliding, lower the slope.
+///
+/// Approximations: linear about the operating point with the stick/slip sets held (a set
+/// changing within ±δκ), and the steady state: the two runs of the difference are steady to
+/// 5e-4 Fz (1.8 N), which bounds the slope's error by 2 × 1.8 N / 2δκ = 1.7 % of it. The
+/// tolerance, 5 %, leaves room for a point switching between stick and slip within ±δκ.
+/// Measured (ring, 3.5 kN): κ0 = −1.25 %, 9 of 18 points sliding, slope 2.131e5 N against
+/// 2.140e5 N (−0.4 %); the rigid-carcass brush gives 1.52e6 N, the compliant carcass with
+/// full stick 3.82e5 N: the carcass and the sliding, not the tread, set this tyre's slope.
+#[test]
+fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
+    let t0 = std::time::Instant::now();
+    let sim = util::default_sim(&["speed_kmh=30", FLAT, "duration_s=0.001", "contact.friction.mu=1.0"]);
+    let nc = sim.points.len();
+    let mu = 1.0;
+    let kt = sim.scenario.contact.friction.tread_stiffness_n_per_m;
+    let kn = sim.law.stiffness;
+    let (theta, _) = sim.points.angles_and_lines(&sim.base);
+    let rad: Vec<f64> = sim.points.nodes.iter().map(|&n| sim.base.nodes_undeformed[n][0].hypot(sim.base.nodes_undeformed[n][1])).collect();
+    // κ = 0 (for the record): near saturation, still creeping up by 0.4 %.
+    let s0 = steady_at(0.0, 1.0);
+    // Free rolling: secant iterations from a bracket below κ = 0 (driving saturates at κ = 0).
+    let (mut ka, mut sa) = (-0.02, steady_at(-0.02, 2e-3));
+    let (mut kb, mut sb) = (-0.01, steady_at(-0.01, 2e-3));
+    for _ in 0..3 {
+        if sb.fx.abs() < 0.01 * sb.fz {
+            break;
+        }
+        let kc = kb - sb.fx * (kb - ka) / (sb.fx - sa.fx);
+        (ka, sa) = (kb, sb);
+        (kb, sb) = (kc, steady_at(kc, 2e-3));
+    }
+    let _ = (ka, sa);
+    let (kappa0, free) = (kb, sb);
+    let dk = 5e-4;
+    let sp = steady_at(kappa0 + dk, 5e-4);
+    let sm = steady_at(kappa0 - dk, 5e-4);
+    let slope = (sp.fx - sm.fx) / (2.0 * dk);
+    eprintln!("steady: Fx(κ=0) {:.1} N of μFz {:.1} N; free rolling κ0 = {kappa0:.5} (Fx {:.1} N); Fx(κ0 ± {dk}) {:.1} / {:.1} N", s0.fx, s0.fz, free.fx, sp.fx, sm.fx);
+    // Independent estimates on the free-rolling patch.
+    let act: Vec<usize> = (0..nc).filter(|&i| free.fn_last[i] > 0.0).collect();
+    let lead = act.last().unwrap() + 1;
+    assert!(lead < nc, "the patch reaches the window's leading point");
+    let na = act.len();
+    let ds = sim.base.rolling_radius_m * (theta[1] - theta[0]);
+    let a = 0.5 * free.length_m;
+    let g = (1.0 + kappa0).powi(2);
+    let c_brush = 2.0 * (kt / ds) * a * a / g;
+    let slide: Vec<bool> = act.iter().map(|&i| free.ft_last[i].abs() >= mu * free.fn_last[i] * (1.0 - 1e-9)).collect();
+    let c = rotating_static_compliance(&sim);
+    // Unknowns [δF_t (na); δF_n (na)] per unit δκ; point p = act[p], upstream neighbour i + 1.
+    let linear = |carcass: bool, with_slip: bool| -> f64 {
+        let n = 2 * na;
+        let mut m = vec![0.0; n * n];
+        let mut b = vec![0.0; n];
+        let cc = |x: usize, y: usize, i: usize, j: usize| if carcass { c[x][y][i * nc + j] } else { 0.0 };
+        for (p, &i) in act.iter().enumerate() {
+            let j = i + 1;
+            m[(na + p) * n + na + p] += 1.0;
+            for (q, &jj) in act.iter().enumerate() {
+                m[(na + p) * n + q] += kn * cc(1, 0, i, jj);
+                m[(na + p) * n + na + q] += kn * cc(1, 1, i, jj);
+            }
+            m[p * n + p] += 1.0;
+            if with_slip && slide[p] {
+                m[p * n + na + p] -= mu * free.ft_last[i].signum();
+                continue;
+            }
+            if p + 1 < na {
+                m[p * n + p + 1] -= 1.0;
+            }
+            b[p] = kt * rad[i] * (theta[j] - theta[i]) / g;
+            for (q, &jj) in act.iter().enumerate() {
+                m[p * n + q] += kt * (cc(0, 0, i, jj) - cc(0, 0, j, jj));
+                m[p * n + na + q] += kt * (cc(0, 1, i, jj) - cc(0, 1, j, jj));
+            }
+        }
+        gauss(m, n, &mut b);
+        b[..na].iter().sum()
+    };
+    let c_points = linear(false, false);
+    let c_stick = linear(true, false);
+    let c_model = linear(true, true);
+    let sum_cxx: f64 = act.iter().flat_map(|&i| act.iter().map(move |&j| (i, j))).map(|(i, j)| c[0][0][i * nc + j]).sum();
+    let k_cx = (na * na) as f64 / sum_cxx;
+    let c_series = 1.0 / (1.0 / c_brush + 1.0 / (k_cx * a));
+    let rel = slope / c_model - 1.0;
+    eprintln!(
+        "slip stiffness: run {slope:.0} N; brush 2c_p a² {c_brush:.0} N (2a = {:.4} m, {na} points, {} sliding), on the points {c_points:.0} N, with the carcass (all stick) {c_stick:.0} N, with the carcass and the sliding points {c_model:.0} N; ratio run / that {:.4}; series 1/(1/C + 1/(k_cx a)) {c_series:.0} N (k_cx {k_cx:.3e} N/m, relaxation length σ = C/k_cx {:.3} m); {:.1} s",
+        free.length_m,
+        slide.iter().filter(|&&x| x).count(),
+        slope / c_model,
+        c_model / k_cx,
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(rel.abs() < 0.05, "slip stiffness: got {slope:.0} N, expected {c_model:.0} N (the brush on the compliant carcass, sliding points held): {:+.2} %", 100.0 * rel);
 }
