@@ -387,3 +387,47 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
     );
     assert!(rel.abs() < 0.05, "slip stiffness: got {slope:.0} N, expected {c_model:.0} N (the brush on the compliant carcass, sliding points held): {:+.2} %", 100.0 * rel);
 }
+
+/// **Cleat 10 × 20 mm at 30 km/h** (3.5 kN, road normals, μ = 1, free rolling): the
+/// peak-to-peak Fx and Fz of the hub force over the passage. A measurement: asserted are only
+/// a finished, finite run, free rolling before the cleat, and a longitudinal response
+/// comparable with the vertical one.
+///
+/// Free rolling is the prescribed spin Ω = −(1 + κ0) v / r with κ0 = −1.247 %, the steady
+/// free-rolling slip found by the slip-stiffness test above (Fx = 0 on the level road): −v/r
+/// with the unloaded radius drives this tyre at 99 % of μFz once the shear has built up. The
+/// brush's shear takes ~0.2 s (σ/v) to build up from the frictionless preload, so 1.5 m of
+/// level road come first.
+#[test]
+fn the_cleat_at_30_kmh_gives_a_longitudinal_peak_to_peak_comparable_with_the_vertical() {
+    let t0 = std::time::Instant::now();
+    let v = 30.0 / 3.6;
+    let r0 = util::default_sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01247) * v / r0);
+    let sim = util::default_sim(&["speed_kmh=30", &cleat_road(), "road_start_m=0.3", "duration_s=0.24", "contact.normal=\"road\"", "contact.friction.mu=1.0", &spin]);
+    let all = util::records(&sim);
+    assert_eq!(all.len(), sim.n_steps, "the run stopped early");
+    let s_hub = |x: &HubRecord| sim.s0_m + sim.speed_m_per_s * x.t_s;
+    // The passage: from the cleat 0.2 m ahead of the hub (outside the ±0.18 m window) to
+    // 0.25 m behind it (the patch ends near −0.1 m).
+    let r: Vec<&HubRecord> = all.iter().filter(|x| s_hub(x) >= 1.8 && s_hub(x) <= 2.25).collect();
+    let before: Vec<f64> = all.iter().filter(|x| s_hub(x) >= 1.7 && s_hub(x) < 1.8).map(|x| x.wrench[0]).collect();
+    let (blo, bhi) = before.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    eprintln!("before the cleat (level road): Fx {blo:.1} .. {bhi:.1} N");
+    let fz_static = sim.statics.total_n;
+    assert!(blo.abs().max(bhi.abs()) < 0.02 * fz_static, "not free rolling before the cleat: Fx {blo:.1} .. {bhi:.1} N");
+    let pp = |k: usize| {
+        let (lo, hi) = r.iter().map(|x| x.wrench[k]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        (hi - lo, lo, hi)
+    };
+    let (fx_pp, fx_lo, fx_hi) = pp(0);
+    let (fz_pp, fz_lo, fz_hi) = pp(2);
+    eprintln!(
+        "cleat 10 × 20 mm, 30 km/h: Fx p-p {fx_pp:.1} N ({fx_lo:.1} .. {fx_hi:.1}), Fz p-p {fz_pp:.1} N ({fz_lo:.1} .. {fz_hi:.1}), ratio {:.3}; {} steps, {:.1} s",
+        fx_pp / fz_pp,
+        r.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(fx_pp.is_finite() && fz_pp.is_finite() && fz_pp > 0.0);
+    assert!(fx_pp > 0.3 * fz_pp, "Fx p-p {fx_pp} N vs Fz p-p {fz_pp} N");
+}
