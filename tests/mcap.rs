@@ -152,7 +152,7 @@ fn sigint_half_way_leaves_a_log_both_readers_accept_with_cut_short_metadata() {
 /// panel colours the surface by the per-point colours the writer logs (`rgba-fields`).
 #[test]
 fn foxglove_layout_plots_logged_channels() {
-    use rolltyre::output::mcap::{SUMMARY_LABEL, TOPIC_PRESSURE, TOPIC_SUMMARY, TOPIC_SURFACE, TOPIC_WRENCH, WRENCH_LABEL};
+    use rolltyre::output::mcap::{SUMMARY_LABEL, TOPIC_PRESSURE, TOPIC_SUMMARY, TOPIC_SURFACE, TOPIC_WHEEL, TOPIC_WRENCH, WHEEL_LABEL, WRENCH_LABEL};
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("foxglove/rolltyre-layout.json");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     let panels = v["configById"].as_object().unwrap();
@@ -175,6 +175,7 @@ fn foxglove_layout_plots_logged_channels() {
             let label = match topic {
                 t if t == TOPIC_WRENCH => WRENCH_LABEL,
                 t if t == TOPIC_SUMMARY => SUMMARY_LABEL,
+                t if t == TOPIC_WHEEL => WHEEL_LABEL,
                 t => panic!("{id}: {t} is not a logged array topic"),
             };
             let name = label.split(',').nth(i).unwrap_or_else(|| panic!("{id}: {s}: index past {label}"));
@@ -182,7 +183,7 @@ fn foxglove_layout_plots_logged_channels() {
         }
     }
     plotted.sort();
-    assert_eq!(plotted, ["contact_force_n", "fx_n", "fz_n", "line_load", "my_nm"], "plotted elements");
+    assert_eq!(plotted, ["contact_force_n", "fx_n", "fz_n", "line_load", "my_nm", "slip_ratio"], "plotted elements");
     let three_d = panels.iter().find(|(id, _)| id.starts_with("3D!")).expect("a 3D panel").1;
     assert_eq!(three_d["topics"][TOPIC_SURFACE]["colorMode"], "rgba-fields");
     assert_eq!(three_d["followTf"], "hub");
