@@ -78,14 +78,7 @@ impl Simulation {
             }
             let s_hub = self.s0_m + self.speed_m_per_s * t + px;
             for i in 0..nc {
-                let yr = self.road.footprint_height_m(
-                    s_hub + self.points.x_m[i],
-                    sc.road_offset_m + self.points.z_m[i],
-                    self.half_length_m,
-                    sc.contact.footprint_half_width_m,
-                    self.footprint,
-                );
-                g[i] = yr - hub_height - py - self.points.y_m[i] - r[i];
+                g[i] = self.road_under_point(i, s_hub) - hub_height - py - self.points.y_m[i] - r[i];
             }
             f.copy_from_slice(&u_prev[..nc]);
             let sol = newton.solve(&self.law, &g, &h0, &mut f);

@@ -128,8 +128,7 @@ impl General {
         let mut changed = !self.frames_set;
         for i in 0..nc {
             let (s, z) = (s_hub + sim.points.x_m[i], sc.road_offset_m + sim.points.z_m[i]);
-            let yr = sim.road.footprint_height_m(s, z, sim.half_length_m, sc.contact.footprint_half_width_m, sim.footprint);
-            self.gv[i] = yr - hub - sim.points.y_m[i];
+            self.gv[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i];
             let fr = match sim.normal_mode {
                 NormalMode::Vertical => Frame::LEVEL,
                 NormalMode::Road => {

@@ -181,6 +181,13 @@ impl Simulation {
         self.foh.fixed_point(&self.forces_static_cart)
     }
 
+    /// The road height under contact point i, m: averaged or enveloped over the point's
+    /// footprint (`contact.footprint`), with the hub at road coordinate `s_hub`.
+    pub(super) fn road_under_point(&self, i: usize, s_hub: f64) -> f64 {
+        let sc = &self.scenario;
+        self.road.footprint_height_m(s_hub + self.points.x_m[i], sc.road_offset_m + self.points.z_m[i], self.half_length_m, sc.contact.footprint_half_width_m, self.footprint)
+    }
+
     /// Step the run. `interrupt` is polled every 256 steps; `progress(t)` is called about a
     /// hundred times.
     pub fn run(&self, interrupt: Option<&AtomicBool>, progress: impl FnMut(f64)) -> Result<RunOutput, Error> {

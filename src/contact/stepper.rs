@@ -99,7 +99,6 @@ impl<'a> Stepper<'a> {
     /// ends the run (the steps before it are complete).
     pub fn step(&mut self, n: usize, frame: bool) -> Result<HubRecord, ContactError> {
         let sim = self.sim;
-        let sc = &sim.scenario;
         let nc = sim.points.len();
         let t = n as f64 * sim.dt_s;
         if let (Some(h), Some((_, rest))) = (self.history.as_mut(), &sim.green) {
@@ -122,14 +121,7 @@ impl<'a> Stepper<'a> {
             let hub = sim.statics.hub_height_m;
             let s_hub = sim.s0_m + sim.speed_m_per_s * t;
             for i in 0..nc {
-                let yr = sim.road.footprint_height_m(
-                    s_hub + sim.points.x_m[i],
-                    sc.road_offset_m + sim.points.z_m[i],
-                    sim.half_length_m,
-                    sc.contact.footprint_half_width_m,
-                    sim.footprint,
-                );
-                self.g[i] = yr - hub - sim.points.y_m[i] - self.r[i];
+                self.g[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i] - self.r[i];
             }
             self.f.copy_from_slice(&self.f_prev);
             let st = match &sim.laws {
