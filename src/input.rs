@@ -1,4 +1,4 @@
-//! Reading input files within limits (issue 8): sizes are checked *before* anything is
+//! Reading input files within limits: sizes are checked *before* anything is
 //! allocated, so a file that claims or holds absurd amounts is refused with a clear error
 //! instead of exhausting memory.
 //!

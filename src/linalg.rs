@@ -149,8 +149,8 @@ mod tests {
         }
     }
 
-    /// Issue 14, item 3: a NaN in the eigen-problem is refused before the solver (which would
-    /// iterate on it), and the generalized problem of a density of 1e-300 ends with an error.
+    /// A NaN in the eigen-problem is refused before the solver (which would iterate on it), and
+    /// the generalized problem of a density of 1e-300 ends with an error.
     #[test]
     fn eigen_solvers_refuse_non_finite_input_instead_of_iterating() {
         let c = Mat::from_fn(3, 3, |i, j| if i == j { f64::NAN } else { 0.0 });

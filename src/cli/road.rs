@@ -1,4 +1,4 @@
-//! `rolltyre road …` (issue 4): generate, convert, sample and analyse road files.
+//! `rolltyre road …`: generate, convert, sample and analyse road files.
 
 use crate::road::iso8608::{self, Iso8608Spec};
 use crate::road::{self, iri, load_road, FootprintMode, Road};

@@ -1,6 +1,7 @@
 //! The memory a run's records will take, estimated before the first step and refused beyond
-//! [`MAX_RECORD_BYTES`] (issue 14: `--set duration_s=4999` on a long road aborted with
-//! "memory allocation of 32793440000 bytes failed").
+//! [`MAX_RECORD_BYTES`], so that a run too long to hold (`--set duration_s=4999` on a long
+//! road) is refused with a clear error instead of aborting with "memory allocation of
+//! 32793440000 bytes failed".
 //!
 //! A run keeps, per step, one [`HubRecord`], the contact force of every point and every probe;
 //! per frame (`output.frame_rate_hz`) the modal coordinates, and for `response.npz` the full

@@ -1,9 +1,9 @@
 //! Does the set of contact points cut the contact patch? When the outermost points (the first
 //! or last circumferential position of the window, or of an exact patch) carry force, the patch
 //! would have extended beyond them: the penalty forces are then too few and too large, with no
-//! sign of it in the outputs (issue 14: `contact.window_deg = 10` put 11 of 11 points in
-//! contact). The static state is checked before a run (refused), and each step after it
-//! (a warning with the first time it happened).
+//! sign of it in the outputs (a narrow window, e.g. `contact.window_deg = 10`, can put every
+//! one of its points in contact). The static state is checked before a run (refused), and each
+//! step after it (a warning with the first time it happened).
 
 use super::ContactPoints;
 

@@ -80,9 +80,9 @@ impl Simulation {
             ));
         }
         if let Some(g) = &base.fe_ground {
-            // Issue 16 item 1: rolling a loaded base from its FE contact state (FE force plus
-            // the penalty increment about the FE ground) is not built yet; starting it from zero
-            // contact force at the flattened geometry would load it twice.
+            // Rolling a loaded base from its FE contact state (FE force plus the penalty
+            // increment about the FE ground) is not built yet; starting it from zero contact
+            // force at the flattened geometry would load it twice.
             let asked = match (sc.load_n, sc.hub_height_m) {
                 (Some(l), _) => format!("load_n = {l} N"),
                 (None, Some(h)) => format!("hub_height_m = {h} m"),
@@ -547,9 +547,9 @@ impl Simulation {
             probe_rows: foh.output_rows(&probe_rows),
             foh,
         };
-        // Before any step: the static patch must lie inside the contact points (issue 14,
-        // item 13), and the run's records must fit the memory limit (item 4; frames count
-        // with every DOF when the scenario asks for them: response.npz and the MCAP log).
+        // Before any step: the static patch must lie inside the contact points, and the run's
+        // records must fit the memory limit (frames count with every DOF when the scenario
+        // asks for them: response.npz and the MCAP log).
         super::patch_edge::check_static(&sim)?;
         super::budget::check(&sim, sim.scenario.output.frame_rate_hz > 0.0)?;
         Ok(sim)

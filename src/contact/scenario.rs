@@ -713,7 +713,7 @@ impl Scenario {
 mod tests {
     use super::*;
 
-    /// Issue 14, item 20: a `--set` value is one TOML value; a line break cannot smuggle a
+    /// A `--set` value is one TOML value; a line break cannot smuggle a
     /// second key in, and the key must be dotted bare keys.
     #[test]
     fn hostile_set_parses_one_key_and_one_value() {
@@ -730,7 +730,7 @@ mod tests {
         assert!(sc.is_err(), "a smuggled key was accepted");
     }
 
-    /// Issue 14, item 19: an override that does not fit its field names the `--set` and the key.
+    /// An override that does not fit its field names the `--set` and the key.
     #[test]
     fn hostile_set_errors_name_the_override_and_the_field() {
         for (set, want) in [
@@ -748,7 +748,7 @@ mod tests {
         assert!(e.contains("s.toml") && !e.contains("--set"), "{e}");
     }
 
-    /// Issue 14, item 17: negative damping in a scenario is refused as in model files and
+    /// Negative damping in a scenario is refused as in model files and
     /// `--damping` (one rule, `Damping::check`).
     #[test]
     fn hostile_negative_damping_in_a_scenario_is_refused() {

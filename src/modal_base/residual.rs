@@ -1,5 +1,5 @@
 //! Residual (static) flexibility of chosen DOFs: the part of the static compliance that the
-//! kept modes miss (DESIGN.md §3, issue 7 item 5).
+//! kept modes miss (DESIGN.md §3).
 //!
 //! For DOF rows `E` (each a weighted unit selection `w e_d`), the full static compliance is
 //! `E K⁻¹ Eᵀ`; the kept modes give `Φ_E V⁻¹ Φ_Eᵀ` (`V = diag(ω_k²)`, mass-normalised Φ). The

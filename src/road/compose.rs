@@ -244,8 +244,8 @@ pub fn compose_road(spec: &RoadSpec) -> Result<Road, RoadError> {
 mod tests {
     use super::*;
 
-    /// Issue 14, item 12: two steps of 1e308 m are each finite, their sum is not: refused, naming
-    /// where; a NaN height is refused naming its section.
+    /// Two steps of 1e308 m are each finite, their sum is not: refused, naming where; a NaN
+    /// height is refused naming its section.
     #[test]
     fn hostile_heights_that_overflow_are_refused() {
         let spec: RoadSpec = toml::from_str(

@@ -1,4 +1,4 @@
-//! Roads: the profiles and surfaces the tyre rolls over (issue 4).
+//! Roads: the profiles and surfaces the tyre rolls over.
 //!
 //! A [`Road`] answers the height `h(s, z)` (m, +y up) at road coordinate `s` (m from the first
 //! sample, along the direction of travel) and lateral offset `z` (m from the centre line, +z to
