@@ -55,6 +55,10 @@ if [[ ! -x .venv/bin/python ]] || ! py_pinned_ok; then
 fi
 # ---- end of the Python readers block
 
+# The API docs build without a warning (a broken intra-doc link, an unescaped bracket): the
+# same check CI makes, failing here before the tests run.
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --lib -q
+
 export ROLLTYRE_PYTHON="$PWD/.venv/bin/python"
 cargo test "$@"
 

@@ -3,7 +3,7 @@
 //! Raw arguments are validated into typed values before any work; the error chain is printed
 //! once, on one line, and mapped to the documented exit codes (see [`crate::Error::exit_code`]).
 //!
-//! Command output goes through [`outln!`] / [`out!`]: a write to standard output that fails (a
+//! Command output goes through `outln!` / `out!`: a write to standard output that fails (a
 //! full disk behind `> file`, `/dev/full`) is kept and reported once at the end, exit code 1,
 //! instead of the panic of `println!`. A closed pipe still ends the process quietly (SIGPIPE).
 

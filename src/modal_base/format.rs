@@ -11,7 +11,7 @@
 //! | `phi` | f8 (ndof, m) | mass-normalised modes, C order |
 //! | `mass_indptr`, `mass_indices`, `mass_data` | i8, i8, f8 | mass matrix, CSR (scipy.sparse.csr_matrix((data, indices, indptr))) |
 //! | `stiffness_*` | as mass | stiffness matrix (optional) |
-//! | `line_offsets` | i8 (L + 1,) | line l holds entries offsets[l]..offsets[l+1] of the next two |
+//! | `line_offsets` | i8 (L + 1,) | line l holds entries `offsets[l]..offsets[l+1]` of the next two |
 //! | `line_nodes`, `line_theta_rad` | i8, f8 | node indices and material angles along each line |
 //! | `contact_node`, `contact_normal` | i8 (c,), f8 (c, 3) | contact candidates and outward normals |
 //! | `rim_reaction` | f8 (6, m) | force (N) and moment (N·m) on the rim per unit modal coordinate (optional) |

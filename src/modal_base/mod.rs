@@ -8,7 +8,7 @@
 //! (6 × m, DESIGN.md §8).
 //!
 //! Sources: [`ring_analytic`] (radial-only modes of paper Sec. 4.1), [`ring_fe`] (the paper's
-//! 200-element FE ring, free or on an elastic foundation). The on-disk format is [`format`]:
+//! 200-element FE ring, free or on an elastic foundation). The on-disk format is [`mod@format`]:
 //! an NPZ archive that numpy reads without this project.
 
 pub mod calculix;

@@ -34,7 +34,7 @@
 //! * `[MODEL] METHOD = '3D'`: a shell of triangles, `[NODES]` (`NUMBER_OF_NODES = n`, rows
 //!   `id x y z`) and `[ELEMENTS]` (`NUMBER_OF_ELEMENTS = n`, rows `node node node mu`, ids as
 //!   in `[NODES]`); axes Z up, x along the road, y to the left, as for OBJ
-//!   ([`super::obj`]). `[OFFSET]` / `[REFSYS]` placement blocks are refused (give the nodes in
+//!   (`road/obj.rs`). `[OFFSET]` / `[REFSYS]` placement blocks are refused (give the nodes in
 //!   the road frame).
 
 use super::{Axis, Geometry, Profile, Road, RoadError};
