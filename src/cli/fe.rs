@@ -1,7 +1,8 @@
 //! `rolltyre fe …`: 3D tyres from CalculiX — deck generation, the ccx runner, the importer
 //! and the point admittance of the imported tyre.
 
-use crate::modal_base::calculix::deck::{self, GroundParams, SectionParams, StepParams, TorusParams};
+use crate::modal_base::calculix::deck;
+use crate::modal_base::calculix::params::{GroundParams, SectionParams, StepParams, TorusParams};
 use crate::modal_base::calculix::CalculixError;
 use crate::Error;
 use clap::{Args, Subcommand};

@@ -2,6 +2,8 @@
 //! sections, a runner for `ccx`, and the importer of its results (DESIGN.md §3).
 //!
 //! ```text
+//! mesh             ──► SectionGrid                   (the cross-section, from params::TorusParams
+//!                                                     or params::SectionParams)
 //! deck::build_deck ──► JOB.inp, JOB_mat.inp, JOB.revolve.json
 //! run::run_ccx     ──► JOB.frd, JOB.dat, JOB.eig     (modes, reactions, static states)
 //!                      JOB_mat.mas/.sti/.dof         (mass and stiffness, free DOFs)
@@ -15,6 +17,8 @@ pub mod deck;
 pub mod frd;
 pub mod import;
 pub mod matrices;
+pub mod mesh;
+pub mod params;
 pub mod run;
 
 use std::path::PathBuf;
