@@ -1,15 +1,7 @@
 //! CalculiX input decks for revolved tyre sections (`rolltyre fe torus`, `rolltyre fe revolve`).
 //!
-//! The mesh is a structured revolve of a quadratic cross-section grid about the axle (+z):
-//! a section grid point `(r, z)` at circumferential grid index `i` sits at
-//! `(r cos θ_i, r sin θ_i, z)`, `θ_i = 2π i / (2 N_c)`, in the model frame e1 (x forward, y up,
-//! z the axle), so CalculiX works in e1 directly and θ is the material angle of `src/lib.rs`.
-//!
-//! Elements are 20-node bricks (C3D20R). Grid index triples `(i, j, k)` — circumferential,
-//! along the section, through the thickness — run over `0..2N` per direction; a grid point is a
-//! node when at most one of its indices is odd (corners and edge midpoints; no face or body
-//! centres). Element local axes are (ξ, η, ζ) = (i, j, k), mirrored in ξ where that is needed
-//! for a positive Jacobian, so the inner surface `k = 0` is always face S1 (nodes 1-2-3-4).
+//! The tyre's nodes and elements come from [`super::mesh::revolve`]; this module writes them
+//! with their node and element sets, materials and steps, and adds the ground block.
 //!
 //! Steps: (1) inflation, `*STATIC` with NLGEOM and pressure on face S1 of the innermost layer
 //! (CalculiX applies distributed pressure as a follower load in a geometrically nonlinear step);
@@ -20,7 +12,8 @@
 //! only in `SOLVER=MATRIXSTORAGE` in the last step: CalculiX then writes the mass and stiffness
 //! matrices (`.mas`, `.sti`, `.dof`) and stops.
 
-use super::mesh::SectionGrid;
+pub use super::mesh::SectionNode;
+use super::mesh::{revolve, Revolved, SectionGrid};
 use super::params::StepParams;
 use super::CalculixError;
 use serde::{Deserialize, Serialize};
@@ -54,21 +47,6 @@ pub struct RevolveInfo {
     pub modes: usize,
 }
 
-/// One section grid point of a [`RevolveInfo`]: its line of CalculiX node numbers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SectionNode {
-    pub r_m: f64,
-    pub z_m: f64,
-    /// Circumferential grid step between the line's nodes (1 or 2).
-    pub stride: usize,
-    /// CalculiX node number of the line's first node (θ = 0); the line's nodes are numbered
-    /// consecutively with θ.
-    pub first_node: usize,
-    pub rim: bool,
-    /// Outward normal `[n_r, n_z]` when the line is on the tread.
-    pub tread_normal: Option<[f64; 2]>,
-}
-
 /// A complete deck: the main job, its matrix-storage companion and the revolve description.
 pub struct Deck {
     pub main: String,
@@ -77,30 +55,6 @@ pub struct Deck {
     pub n_nodes: usize,
     pub n_elements: usize,
 }
-
-/// C3D20R local node positions (ξ, η, ζ) ∈ {0, ½, 1}³ in CalculiX order, doubled.
-const LOCAL: [[usize; 3]; 20] = [
-    [0, 0, 0],
-    [2, 0, 0],
-    [2, 2, 0],
-    [0, 2, 0],
-    [0, 0, 2],
-    [2, 0, 2],
-    [2, 2, 2],
-    [0, 2, 2],
-    [1, 0, 0],
-    [2, 1, 0],
-    [1, 2, 0],
-    [0, 1, 0],
-    [1, 0, 2],
-    [2, 1, 2],
-    [1, 2, 2],
-    [0, 1, 2],
-    [0, 0, 1],
-    [2, 0, 1],
-    [2, 2, 1],
-    [0, 2, 1],
-];
 
 fn write_list(out: &mut String, ids: &[usize]) {
     for chunk in ids.chunks(16) {
@@ -135,105 +89,29 @@ pub fn build_deck_graded(
     if !(steps.pressure_pa.is_finite() && steps.pressure_pa >= 0.0) {
         return Err(bad(format!("pressure {} Pa must be finite and ≥ 0", steps.pressure_pa)));
     }
+    let mesh = revolve(sec, n_circ, theta_grid);
     let ni = 2 * n_circ;
-    let (nj, nk) = (sec.n_j(), sec.n_k());
-    let theta = |i: usize| match theta_grid {
-        Some(t) => t[i % ni],
-        None => std::f64::consts::TAU * (i % ni) as f64 / ni as f64,
-    };
-    // Node numbering: line by line (section grid point), consecutive in θ.
-    let mut first = vec![0usize; nj * nk];
-    let mut stride = vec![0usize; nj * nk];
-    let mut next = 1usize;
+    let n_tyre = mesh.nodes.len();
+    let n_el = mesh.elements.len();
     let mut node_text = String::new();
-    let mut section = Vec::with_capacity(nj * nk);
-    let mut rim_nodes = Vec::new();
-    let mut tread_nodes = Vec::new();
-    for j in 0..nj {
-        for k in 0..nk {
-            let s = sec.index(j, k);
-            let odd = (j % 2) + (k % 2);
-            if odd > 1 {
-                continue; // face centre of the section grid: no line
-            }
-            let st = if odd == 1 { 2 } else { 1 };
-            first[s] = next;
-            stride[s] = st;
-            let [r, z] = sec.points[s];
-            for i in (0..ni).step_by(st) {
-                let (sn, cs) = theta(i).sin_cos();
-                let _ = writeln!(node_text, "{}, {:.12e}, {:.12e}, {:.12e}", next, r * cs, r * sn, z);
-                if sec.rim[s] {
-                    rim_nodes.push(next);
-                }
-                if sec.tread_normal[s].is_some() {
-                    tread_nodes.push(next);
-                }
-                next += 1;
-            }
-            section.push(SectionNode {
-                r_m: r,
-                z_m: z,
-                stride: st,
-                first_node: first[s],
-                rim: sec.rim[s],
-                tread_normal: sec.tread_normal[s],
-            });
-        }
+    for (n, [x, y, z]) in mesh.nodes.iter().enumerate() {
+        let _ = writeln!(node_text, "{}, {:.12e}, {:.12e}, {:.12e}", n + 1, x, y, z);
     }
-    let n_tyre = next - 1;
-    let node_id = |i: usize, j: usize, k: usize| -> usize {
-        let s = sec.index(j % nj, k);
-        let i = i % ni;
-        debug_assert!(i % stride[s] == 0);
-        first[s] + i / stride[s]
-    };
-    let pos = |i: usize, j: usize, k: usize| -> [f64; 3] {
-        let [r, z] = sec.points[sec.index(j % nj, k)];
-        let (sn, cs) = theta(i).sin_cos();
-        [r * cs, r * sn, z]
-    };
-    // Elements, grouped by material.
+    // Element lines, grouped by material (CalculiX takes at most 16 entries per line).
     let mut by_mat: Vec<Vec<String>> = vec![Vec::new(); sec.materials.len()];
-    let mut inner = Vec::new();
-    let mut eid = 1usize;
-    for ec in 0..n_circ {
-        for ea in 0..sec.n_along {
-            for ek in 0..sec.n_thick {
-                let (i0, j0, k0) = (2 * ec, 2 * ea, 2 * ek);
-                // Orientation: sign of (dξ × dη) · dζ from the corner edges.
-                let p0 = pos(i0, j0, k0);
-                let d = |p: [f64; 3]| [p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]];
-                let a = d(pos(i0 + 2, j0, k0));
-                let b = d(pos(i0, j0 + 2, k0));
-                let c = d(pos(i0, j0, k0 + 2));
-                let cr = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-                let mirror = cr[0] * c[0] + cr[1] * c[1] + cr[2] * c[2] < 0.0;
-                let ids: Vec<usize> = LOCAL
-                    .iter()
-                    .map(|l| {
-                        let xi = if mirror { 2 - l[0] } else { l[0] };
-                        node_id(i0 + xi, j0 + l[1], k0 + l[2])
-                    })
-                    .collect();
-                let mut line = format!("{eid}");
-                for (q, id) in ids.iter().enumerate() {
-                    if q == 15 {
-                        line.push_str(",\n");
-                        let _ = write!(line, "{id}");
-                    } else {
-                        let _ = write!(line, ", {id}");
-                    }
-                }
-                by_mat[sec.element_material[ea * sec.n_thick + ek]].push(line);
-                if ek == 0 {
-                    inner.push(eid);
-                }
-                eid += 1;
+    for (e, (ids, mat)) in mesh.elements.iter().enumerate() {
+        let mut line = format!("{}", e + 1);
+        for (q, id) in ids.iter().enumerate() {
+            if q == 15 {
+                line.push_str(",\n");
+                let _ = write!(line, "{id}");
+            } else {
+                let _ = write!(line, ", {id}");
             }
         }
+        by_mat[*mat].push(line);
     }
-    let n_el = eid - 1;
+    let Revolved { section, rim_nodes, tread_nodes, inner, .. } = mesh;
     let outer_radius = sec.points.iter().map(|p| p[0]).fold(0.0, f64::max);
     let mut model = String::new();
     let _ = writeln!(model, "** Generated by rolltyre {}: {description}", env!("CARGO_PKG_VERSION"));

@@ -1,8 +1,19 @@
-//! The cross-section of a revolved tyre as a quadratic grid in the (r, z) half-plane
+//! The tyre's mesh. A cross-section is a quadratic grid in the (r, z) half-plane
 //! ([`SectionGrid`]: grid points, materials, the clamped rim band, the tread's contact
-//! candidates), built from the torus or from a general layered section, and the graded
-//! spacing of the grid points around the wheel ([`graded_circle`]). [`super::deck`] revolves
-//! the grid about the axle into nodes and C3D20R elements.
+//! candidates), built from the torus or from a general layered section; [`graded_circle`]
+//! spaces the grid points around the wheel; [`revolve`] turns the grid about the axle into the
+//! tyre's nodes and elements, which [`super::deck`] writes.
+//!
+//! The mesh is a structured revolve of a quadratic cross-section grid about the axle (+z):
+//! a section grid point `(r, z)` at circumferential grid index `i` sits at
+//! `(r cos θ_i, r sin θ_i, z)`, `θ_i = 2π i / (2 N_c)`, in the model frame e1 (x forward, y up,
+//! z the axle), so CalculiX works in e1 directly and θ is the material angle of `src/lib.rs`.
+//!
+//! Elements are 20-node bricks (C3D20R). Grid index triples `(i, j, k)` — circumferential,
+//! along the section, through the thickness — run over `0..2N` per direction; a grid point is a
+//! node when at most one of its indices is odd (corners and edge midpoints; no face or body
+//! centres). Element local axes are (ξ, η, ζ) = (i, j, k), mirrored in ξ where that is needed
+//! for a positive Jacobian, so the inner surface `k = 0` is always face S1 (nodes 1-2-3-4).
 
 use super::params::{check_material, count, positive, Material, SectionParams, TorusParams};
 use serde::{Deserialize, Serialize};
@@ -319,6 +330,158 @@ pub fn graded_circle(n: usize, centre: f64, half: f64, n_fine: usize, growth: f6
     Ok(grid)
 }
 
+/// One section grid point of a [`super::deck::RevolveInfo`]: its line of CalculiX node numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SectionNode {
+    pub r_m: f64,
+    pub z_m: f64,
+    /// Circumferential grid step between the line's nodes (1 or 2).
+    pub stride: usize,
+    /// CalculiX node number of the line's first node (θ = 0); the line's nodes are numbered
+    /// consecutively with θ.
+    pub first_node: usize,
+    pub rim: bool,
+    /// Outward normal `[n_r, n_z]` when the line is on the tread.
+    pub tread_normal: Option<[f64; 2]>,
+}
+
+/// A section grid revolved about the axle: the tyre's nodes and its C3D20R elements, numbered
+/// as CalculiX will know them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Revolved {
+    /// Node coordinates in e1; CalculiX node `n` is `nodes[n − 1]`. Line by line (section
+    /// grid point), consecutive in θ.
+    pub nodes: Vec<[f64; 3]>,
+    /// The section grid points that carry a line of nodes, in numbering order.
+    pub section: Vec<SectionNode>,
+    /// Nodes of the clamped rim band.
+    pub rim_nodes: Vec<usize>,
+    /// Nodes on the tread (contact candidates).
+    pub tread_nodes: Vec<usize>,
+    /// Element `e` is `elements[e − 1]`: its 20 nodes in C3D20R order and its material (index
+    /// into the grid's `materials`).
+    pub elements: Vec<([usize; 20], usize)>,
+    /// Elements of the innermost layer (face S1 is the inner surface).
+    pub inner: Vec<usize>,
+}
+
+/// C3D20R local node positions (ξ, η, ζ) ∈ {0, ½, 1}³ in CalculiX order, doubled.
+const LOCAL: [[usize; 3]; 20] = [
+    [0, 0, 0],
+    [2, 0, 0],
+    [2, 2, 0],
+    [0, 2, 0],
+    [0, 0, 2],
+    [2, 0, 2],
+    [2, 2, 2],
+    [0, 2, 2],
+    [1, 0, 0],
+    [2, 1, 0],
+    [1, 2, 0],
+    [0, 1, 0],
+    [1, 0, 2],
+    [2, 1, 2],
+    [1, 2, 2],
+    [0, 1, 2],
+    [0, 0, 1],
+    [2, 0, 1],
+    [2, 2, 1],
+    [0, 2, 1],
+];
+
+/// Revolve `sec` about the axle in `n_circ` elements; `theta_grid` (2 n_circ angles, from
+/// [`graded_circle`]) places the circumferential grid points of a graded mesh, uniform when
+/// `None`. The caller checks that `theta_grid` has 2 n_circ angles.
+pub fn revolve(sec: &SectionGrid, n_circ: usize, theta_grid: Option<&[f64]>) -> Revolved {
+    let ni = 2 * n_circ;
+    let (nj, nk) = (sec.n_j(), sec.n_k());
+    let theta = |i: usize| match theta_grid {
+        Some(t) => t[i % ni],
+        None => std::f64::consts::TAU * (i % ni) as f64 / ni as f64,
+    };
+    // Node numbering: line by line (section grid point), consecutive in θ.
+    let mut first = vec![0usize; nj * nk];
+    let mut stride = vec![0usize; nj * nk];
+    let mut next = 1usize;
+    let mut nodes = Vec::new();
+    let mut section = Vec::with_capacity(nj * nk);
+    let mut rim_nodes = Vec::new();
+    let mut tread_nodes = Vec::new();
+    for j in 0..nj {
+        for k in 0..nk {
+            let s = sec.index(j, k);
+            let odd = (j % 2) + (k % 2);
+            if odd > 1 {
+                continue; // face centre of the section grid: no line
+            }
+            let st = if odd == 1 { 2 } else { 1 };
+            first[s] = next;
+            stride[s] = st;
+            let [r, z] = sec.points[s];
+            for i in (0..ni).step_by(st) {
+                let (sn, cs) = theta(i).sin_cos();
+                nodes.push([r * cs, r * sn, z]);
+                if sec.rim[s] {
+                    rim_nodes.push(next);
+                }
+                if sec.tread_normal[s].is_some() {
+                    tread_nodes.push(next);
+                }
+                next += 1;
+            }
+            section.push(SectionNode {
+                r_m: r,
+                z_m: z,
+                stride: st,
+                first_node: first[s],
+                rim: sec.rim[s],
+                tread_normal: sec.tread_normal[s],
+            });
+        }
+    }
+    let node_id = |i: usize, j: usize, k: usize| -> usize {
+        let s = sec.index(j % nj, k);
+        let i = i % ni;
+        debug_assert!(i % stride[s] == 0);
+        first[s] + i / stride[s]
+    };
+    let pos = |i: usize, j: usize, k: usize| -> [f64; 3] {
+        let [r, z] = sec.points[sec.index(j % nj, k)];
+        let (sn, cs) = theta(i).sin_cos();
+        [r * cs, r * sn, z]
+    };
+    // Elements, along the section and through the thickness at each circumferential position.
+    let mut elements = Vec::with_capacity(n_circ * sec.n_along * sec.n_thick);
+    let mut inner = Vec::new();
+    let mut eid = 1usize;
+    for ec in 0..n_circ {
+        for ea in 0..sec.n_along {
+            for ek in 0..sec.n_thick {
+                let (i0, j0, k0) = (2 * ec, 2 * ea, 2 * ek);
+                // Orientation: sign of (dξ × dη) · dζ from the corner edges.
+                let p0 = pos(i0, j0, k0);
+                let d = |p: [f64; 3]| [p[0] - p0[0], p[1] - p0[1], p[2] - p0[2]];
+                let a = d(pos(i0 + 2, j0, k0));
+                let b = d(pos(i0, j0 + 2, k0));
+                let c = d(pos(i0, j0, k0 + 2));
+                let cr = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+                let mirror = cr[0] * c[0] + cr[1] * c[1] + cr[2] * c[2] < 0.0;
+                let ids: [usize; 20] = std::array::from_fn(|q| {
+                    let l = LOCAL[q];
+                    let xi = if mirror { 2 - l[0] } else { l[0] };
+                    node_id(i0 + xi, j0 + l[1], k0 + l[2])
+                });
+                elements.push((ids, sec.element_material[ea * sec.n_thick + ek]));
+                if ek == 0 {
+                    inner.push(eid);
+                }
+                eid += 1;
+            }
+        }
+    }
+    Revolved { nodes, section, rim_nodes, tread_nodes, elements, inner }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -383,5 +546,28 @@ mod tests {
             .map(|p| p[1])
             .collect();
         assert_eq!(z.len(), 10, "{z:?}");
+    }
+
+    #[test]
+    fn revolve_gives_each_brick_twenty_distinct_nodes_of_the_mesh() {
+        let t = TorusParams::default();
+        let s = t.section();
+        let m = revolve(&s, t.n_circ, None);
+        // The default torus: 12 672 nodes, 2 304 C3D20R elements (as `rolltyre fe torus` says).
+        assert_eq!((m.nodes.len(), m.elements.len()), (12672, 2304));
+        assert_eq!(m.inner.len(), t.n_circ * t.n_section);
+        for (ids, mat) in &m.elements {
+            let mut v = ids.to_vec();
+            v.sort_unstable();
+            v.dedup();
+            assert_eq!(v.len(), 20);
+            assert!(v[0] >= 1 && v[19] <= m.nodes.len());
+            assert_eq!(*mat, 0);
+        }
+        // Each line's first node lies at θ = 0 on its section grid point.
+        for sn in &m.section {
+            let p = m.nodes[sn.first_node - 1];
+            assert_eq!(p, [sn.r_m, 0.0, sn.z_m]);
+        }
     }
 }
