@@ -52,6 +52,9 @@ fn main() {
             t.simulated_s / t.wall_s,
             t.simulated_s / t.cpu_s
         );
+        if let Some(c) = &t.cost {
+            println!("  {}", c.line(t.cpu_s / t.steps as f64 * 1e9));
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
     // The default scenario with friction and road normals, and with a free wheel, against
@@ -74,6 +77,9 @@ fn main() {
                 t.simulated_s / t.wall_s,
                 t.simulated_s / t.cpu_s
             );
+            if let Some(c) = &t.cost {
+                println!("  {}", c.line(t.cpu_s / t.steps as f64 * 1e9));
+            }
         }
     }
 }
@@ -137,6 +143,7 @@ fn bench_3d(path: &str, quick: bool) {
 
 /// What one timed case measured.
 struct Timing {
+    cost: Option<CostModel>,
     points: usize,
     rate_hz: f64,
     steps: usize,
@@ -148,6 +155,60 @@ struct Timing {
 
 /// Prepare and run the default scenario with `sets`, timing the run by wall clock and by the
 /// thread's CPU time.
+/// Multiply-adds per step of the modal path's stages (the cost model of docs/performance.md):
+/// `n` complex states (one per conjugate pair), `d` force directions, `nc` points of which
+/// `na` are loaded on average, `k` Newton iterations per step, `rows` output rows, `cells`
+/// road cells per footprint.
+///
+/// - patch response `r = Re(C V y)`: 2 d nc n (re·re − im·im);
+/// - state update `y ← E y + W F`: 4 n (the complex diagonal) + 2 n d na (the loaded columns);
+/// - outputs (rim reactions, momentum balance): rows (2 n + na);
+/// - Newton: k (nc na + 2 na²) for the residuals and the triangular solves, plus na³/3 for a
+///   fresh factorisation (counted at every step: an upper bound);
+/// - road: nc cells (footprint sums).
+struct CostModel {
+    response: f64,
+    update: f64,
+    outputs: f64,
+    newton: f64,
+    road: f64,
+}
+
+impl CostModel {
+    fn of(sim: &Simulation, out: &rolltyre::contact::simulate::RunOutput) -> CostModel {
+        let n = sim.foh.n_states() as f64;
+        let d = sim.dirs as f64;
+        let nc = sim.points.len() as f64;
+        let steps = out.records.len().max(1) as f64;
+        let na = out.records.iter().map(|r| r.points_in_contact as f64).sum::<f64>() / steps;
+        let k = out.newton_total as f64 / steps;
+        let rows = 9.0 + sim.probe_labels.len() as f64;
+        let cells = (sim.points.spacing_m / sim.road.spacing_m()).ceil() + 1.0;
+        CostModel {
+            response: 2.0 * d * nc * n,
+            update: 4.0 * n + 2.0 * n * d * na,
+            outputs: rows * (2.0 * n + na),
+            newton: k * (nc * na + 2.0 * na * na) + na * na * na / 3.0,
+            road: nc * cells,
+        }
+    }
+
+    fn total(&self) -> f64 {
+        self.response + self.update + self.outputs + self.newton + self.road
+    }
+
+    /// One line: the model's multiply-adds, the measured time per step, and how far it is
+    /// from the arithmetic bound at `MAC_PER_NS` (two 4-wide AVX2 FMAs per cycle at 2.5 GHz).
+    fn line(&self, ns_per_step: f64) -> String {
+        const MAC_PER_NS: f64 = 20.0;
+        let t = self.total();
+        format!(
+            "cost model {:.0} MAC/step (response {:.0}, update {:.0}, outputs {:.0}, Newton {:.0}, road {:.0}); measured {:.0} ns/step = {:.2} MAC/ns, {:.1} × the bound at {MAC_PER_NS} MAC/ns",
+            t, self.response, self.update, self.outputs, self.newton, self.road, ns_per_step, t / ns_per_step, ns_per_step / (t / MAC_PER_NS)
+        )
+    }
+}
+
 fn timed_run(sets: &[String]) -> Timing {
     let sc = Scenario::default_with(sets).unwrap();
     let t0 = std::time::Instant::now();
@@ -157,7 +218,9 @@ fn timed_run(sets: &[String]) -> Timing {
     let out = sim.run(None, |_| {}).unwrap();
     let cpu_s = thread_cpu_s() - c0;
     let steps = out.records.len();
+    let cost = (sim.green.is_none() && sim.brush.is_none()).then(|| CostModel::of(&sim, &out));
     Timing {
+        cost,
         points: sim.points.len(),
         rate_hz: 1.0 / sim.dt_s,
         steps,
