@@ -187,7 +187,9 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
 /// identity holds for the modal rates (q̇ᵀBᵀf), not for the material's convective rate in
 /// a steady Eulerian state. (The frictionless balance in hub_force.rs needed the
 /// second-order moment Σ F u_x and reaches 2 %.) Ignored until the brush's energy is made
-/// consistent with the modal model; run it with `--ignored` to see the numbers.
+/// consistent with the modal model; run it with `--ignored` to see the numbers. Diagnosis
+/// (docs/wheel.md): the linear belt is stretched by ψ²/2 where the patch turns it flat, so
+/// the tread slides where the real belt would not (96, 15.9 and 0.31 W at 3500, 1750, 875 N).
 #[test]
 #[ignore = "open finding: the brush dissipates without input in free rolling (see the doc comment)"]
 fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
