@@ -102,7 +102,6 @@ pub struct SpinKinematics {
     /// `X⁰_i`, e1, m.
     pub x0: Vec<[f64; 3]>,
     pub theta: Vec<f64>,
-    pub line: Vec<usize>,
     /// v Δt, m, and Δt, s.
     pub v_dt: f64,
     pub dt: f64,
@@ -113,6 +112,20 @@ pub struct SpinKinematics {
 }
 
 impl SpinKinematics {
+    /// From the points' undeformed positions `x0`, material angles `theta` and tread lines
+    /// `line`, the road speed v and the step Δt, with the upstream locations to be built for
+    /// the spin `omega`.
+    pub fn new(x0: Vec<[f64; 3]>, theta: Vec<f64>, line: &[usize], v: f64, dt: f64, omega: f64) -> SpinKinematics {
+        let sorted_line = sorted_lines(&theta, line);
+        SpinKinematics { x0, theta, v_dt: v * dt, dt, omega_upstream: omega, sorted_line }
+    }
+
+    /// Upstream locations of the material at each point one step earlier, for the spin Ω:
+    /// the material at θ_i was at `θ_i − ΩΔt` on its tread line.
+    pub fn upstream(&self, omega: f64) -> Vec<Upstream> {
+        (0..self.theta.len()).map(|i| upstream_on_line(&self.theta, &self.sorted_line[i], i, omega * self.dt)).collect()
+    }
+
     /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x` for every point (the rigid part of the material's
     /// travel relative to the road over one step).
     pub fn rigid(&self, omega: f64) -> Vec<[f64; 3]> {
@@ -132,7 +145,7 @@ impl SpinKinematics {
 }
 
 /// Each point's tread line: the members sorted by angle.
-pub fn sorted_lines(theta: &[f64], line: &[usize]) -> Vec<Vec<usize>> {
+fn sorted_lines(theta: &[f64], line: &[usize]) -> Vec<Vec<usize>> {
     let nc = theta.len();
     (0..nc)
         .map(|i| {
@@ -191,15 +204,6 @@ impl Brush {
             *up = upstream_on_line(&kin.theta, &kin.sorted_line[i], i, omega * kin.dt);
         }
         kin.omega_upstream = omega;
-    }
-
-    /// Upstream locations of the material at each point one step earlier: `theta[i]` the
-    /// points' material angles, `line[i]` their tread line, `dtheta = −ΩΔt` the material's
-    /// angular travel over a step (measured back from the point: the upstream angle is
-    /// `θ_i + ΩΔt·(−1)·(−1)`, i.e. `θ_i − ΩΔt`).
-    pub fn upstream_of(theta: &[f64], line: &[usize], omega_dt: f64) -> Vec<Upstream> {
-        let sorted = sorted_lines(theta, line);
-        (0..theta.len()).map(|i| upstream_on_line(theta, &sorted[i], i, omega_dt)).collect()
     }
 
     /// Before the solve: `base_i = q_up + rigid + shape + r_i − w_up` from the last step's

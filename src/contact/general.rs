@@ -52,7 +52,7 @@ impl General {
     pub fn new(sim: &Simulation) -> General {
         let nc = sim.points.len();
         let dirs = sim.dirs;
-        let nt = if dirs == 3 { 2 } else { 1 };
+        let nt = sim.tangent_dirs();
         General {
             dirs,
             nt,

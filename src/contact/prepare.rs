@@ -4,7 +4,7 @@
 //! of the rim reactions, the momentum balance and the probes.
 
 use super::foh::FohModal;
-use super::friction::{Brush, BrushSetup, SpinKinematics};
+use super::friction::{BrushSetup, SpinKinematics};
 use super::scenario::NormalMode;
 use super::stability::{self, Stability};
 use super::newton::Newton;
@@ -468,9 +468,8 @@ impl Simulation {
                 }
                 w0.push(w);
             }
-            let upstream = Brush::upstream_of(&theta, &line, omega * dt);
-            let sorted_line = super::friction::sorted_lines(&theta, &line);
-            let kin = SpinKinematics { x0: x0s, theta, line, v_dt: v * dt, dt, omega_upstream: omega, sorted_line };
+            let kin = SpinKinematics::new(x0s, theta, &line, v, dt, omega);
+            let upstream = kin.upstream(omega);
             let rigid = kin.rigid(omega);
             Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, kin })
         } else {
@@ -479,14 +478,13 @@ impl Simulation {
         // A free wheel (crate::wheel::spin): something must drive it, and its step is explicit
         // in the spin: the stuck tread's torsional frequency times Δt is checked here.
         let free_spin = sc.wheel.free_spin(omega);
-        let mut spin_omega_dt = 0.0;
         if let Some(fs) = &free_spin {
             let Some(b) = &brush else {
                 return Err(field(&sc, "wheel.spin", "a free wheel needs friction (contact.friction.mu > 0): without tangential forces nothing turns it".into()));
             };
             let r2: Vec<f64> = (0..nc).map(|i| points.x_m[i].powi(2) + points.y_m[i].powi(2)).collect();
             let w = crate::wheel::spin::stuck_tread_frequency(&b.k, &r2, fs.inertia_kg_m2);
-            spin_omega_dt = w * dt;
+            let spin_omega_dt = w * dt;
             if spin_omega_dt >= crate::wheel::spin::SPIN_OMEGA_DT_LIMIT {
                 return Err(field(
                     &sc,
@@ -515,7 +513,6 @@ impl Simulation {
             forces_static_cart,
             stability,
             free_spin,
-            spin_omega_dt,
             probe_labels: sc.output.probes.clone(),
             hub,
             record_state: false,

@@ -70,6 +70,12 @@ pub struct WheelSample {
 }
 
 impl WheelSample {
+    /// The values in the order of `hub.csv`'s wheel columns and the `/wheel/spin` channel
+    /// ([`crate::output::hub::WHEEL_HEADER`]).
+    pub fn fields(&self) -> [f64; 5] {
+        [self.speed_rad_per_s, self.angle_rad, self.slip_ratio, self.torque_nm, self.contact_moment_nm]
+    }
+
     /// The slip ratio at spin Ω, speed v and rolling radius r.
     pub fn slip(omega: f64, v: f64, r: f64) -> f64 {
         if v > 0.0 {
@@ -169,9 +175,6 @@ pub struct Simulation {
     pub stability: Stability,
     /// A free wheel's state at the start (`[wheel] spin = "free"`).
     pub free_spin: Option<crate::wheel::FreeSpin>,
-    /// The free wheel's stuck-tread torsional frequency times Δt (checked before the run
-    /// against [`crate::wheel::spin::SPIN_OMEGA_DT_LIMIT`]); 0 for a prescribed spin.
-    pub spin_omega_dt: f64,
 }
 
 impl Simulation {
@@ -179,6 +182,16 @@ impl Simulation {
     /// static equilibrium η = K⁻¹CᵀF, η̇ = 0, as the discretised model represents it).
     pub fn initial_state(&self) -> Vec<c64> {
         self.foh.fixed_point(&self.forces_static_cart)
+    }
+
+    /// Tangential components per point in the general solve: 2 (longitudinal and lateral) with
+    /// lateral DOFs, else 1.
+    pub fn tangent_dirs(&self) -> usize {
+        if self.dirs == 3 {
+            2
+        } else {
+            1
+        }
     }
 
     /// The road height under contact point i, m: averaged or enveloped over the point's
@@ -210,7 +223,7 @@ impl Simulation {
         let mut records = Vec::with_capacity(self.n_steps);
         let mut forces = Vec::with_capacity(self.n_steps * nc);
         // Every output buffer sized for the whole run, so that the loop does not reallocate.
-        let nt_shear = if self.brush.is_some() { if self.dirs == 3 { 2 } else { 1 } } else { 0 };
+        let nt_shear = if self.brush.is_some() { self.tangent_dirs() } else { 0 };
         let mut shear = Vec::with_capacity(self.n_steps * nt_shear * nc);
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };

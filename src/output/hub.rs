@@ -55,8 +55,9 @@ pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputErr
                 r.fz_momentum_n
             )?;
             if wheel {
-                let s = r.wheel.unwrap_or_default();
-                write!(w, ",{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}", s.speed_rad_per_s, s.angle_rad, s.slip_ratio, s.torque_nm, s.contact_moment_nm)?;
+                for v in r.wheel.unwrap_or_default().fields() {
+                    write!(w, ",{v:.9e}")?;
+                }
             }
             if moving {
                 let h = r.hub.unwrap_or_default();

@@ -338,7 +338,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
             log.array(ch, t_ns, shear_label, &shear_buf)?;
         }
         if let (Some(ch), Some(w)) = (ch_wheel, r.wheel) {
-            log.array(ch, t_ns, WHEEL_LABEL, &[w.speed_rad_per_s, w.angle_rad, w.slip_ratio, w.torque_nm, w.contact_moment_nm])?;
+            log.array(ch, t_ns, WHEEL_LABEL, &w.fields())?;
         }
 
         let (Some(fr), Some((ch_tf, ch_surface, ch_scene))) = (frames, chans) else { continue };
