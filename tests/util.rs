@@ -65,7 +65,21 @@ pub fn shared_dir() -> PathBuf {
     if let Some(p) = std::env::var_os("ROLLTYRE_SHARED") {
         return PathBuf::from(p);
     }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("shared")
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let beside = manifest.join("..").join("shared");
+    if beside.is_dir() {
+        return beside;
+    }
+    // A clone made elsewhere (a temporary CI checkout, `git clone . /tmp/x/ci`): shared/ beside
+    // the local repository it was cloned from.
+    if let Ok(out) = Command::new("git").arg("-C").arg(manifest).args(["config", "--get", "remote.origin.url"]).output() {
+        let url = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        let origin = Path::new(&url);
+        if origin.is_absolute() && origin.join("..").join("shared").is_dir() {
+            return origin.join("..").join("shared");
+        }
+    }
+    beside
 }
 
 /// True under CI, where no test may skip for a missing tool or file.
