@@ -172,26 +172,82 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
     }
 }
 
-/// Open finding (issue 15): this balance does not hold, and the gap is not numerical noise.
-/// Free rolling, 30 km/h, μ = 1, 1.2 s, means over the last 0.3 s (2026-12-16):
-///
-/// | damping | −vΣF_x | damping (from η) | friction (sliding) |
-/// |---|---|---|---|
-/// | α = 750 /s (default) | 247.3 W | 282.9 W | 102.5 W |
-/// | β = 2e-5 s | 11.1 W | 16.0 W | 91.9 W |
-/// | none | −1.4 W | 0 | 96.7 W |
-///
-/// Undamped, nothing is put in, yet the sliding tread dissipates about 97 W: in steady state
-/// the tangential forces take that much from the material flowing through the patch
-/// (Σ f·Ω∂u/∂θ), and the rim-fixed linear model carries no matching work: its energy
-/// identity holds for the modal rates (q̇ᵀBᵀf), not for the material's convective rate in
-/// a steady Eulerian state. (The frictionless balance in hub_force.rs needed the
-/// second-order moment Σ F u_x and reaches 2 %.) Ignored until the brush's energy is made
-/// consistent with the modal model; run it with `--ignored` to see the numbers. Diagnosis
-/// (docs/wheel.md): the linear belt is stretched by ψ²/2 where the patch turns it flat, so
-/// the tread slides where the real belt would not (96, 15.9 and 0.31 W at 3500, 1750, 875 N).
+/// The free-rolling wheel's steady state, checked against what the linear model itself must
+/// conserve (each side computed its own way):
+/// - the whole wheel's moment: the road's moment about the axle on the deformed tread
+///   (`contact_moment_nm`, from the contact forces and displacements) vanishes where the spin
+///   settles, which the spin equation reaches through the rim reactions' moment plus the
+///   second-order moment Σ u × F (the rim reactions alone miss 3.0 N·m of it here);
+/// - the power the contact forces put into the tyre's deformation, Ω Σ F·∂u/∂θ (Cartesian
+///   ∂/∂θ of the modal response, by the spectral derivative on the ring's nodes), equals the
+///   material damping (from η alone: `ring_dissipation`) plus Ω Σ (u × F)_z, the rate at which
+///   the forces on the displaced tread turn it (the co-rotating derivative differs from the
+///   Cartesian one by ẑ ×).
 #[test]
-#[ignore = "open finding: the brush dissipates without input in free rolling (see the doc comment)"]
+fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping() {
+    let mut sets = COMMON.to_vec();
+    sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
+    let first = util::records(&sim(&sets));
+    let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
+    let start = format!("wheel.spin_rad_per_s={omega1:e}");
+    sets.extend([start.as_str(), "output.frame_rate_hz=100"]);
+    let s = sim(&sets);
+    let out = s.run(None, |_| {}).unwrap();
+    let (b, nc, m) = (&s.base, s.points.len(), s.base.n_modes());
+    let fr = out.frames.as_ref().unwrap();
+    let eta = &fr.eta[(fr.t_s.len() - 1) * m..];
+    let step = (fr.t_s.last().unwrap() / s.dt_s).round() as usize - 1;
+    let (fy, fx) = (&out.forces[step * nc..(step + 1) * nc], &out.shear[step * nc..(step + 1) * nc]);
+    let nd = b.n_dofs();
+    let u: Vec<f64> = (0..nd).map(|i| (0..m).map(|k| b.phi[(i, k)] * eta[k]).sum()).collect();
+    let line = &b.lines[0];
+    let d = rolltyre::rotation::derivative::spectral_matrix(line.nodes.len());
+    let map = b.dof_map();
+    let mut du = vec![0.0; nd];
+    for comp in [0usize, 1] {
+        let rows: Vec<usize> = line.nodes.iter().map(|&n| map[n][comp].unwrap()).collect();
+        for (j, &rj) in rows.iter().enumerate() {
+            du[rj] = rows.iter().enumerate().map(|(l, &rl)| d[(j, l)] * u[rl]).sum();
+        }
+    }
+    let (mut convective, mut turning, mut lever) = (0.0, 0.0, 0.0);
+    for i in 0..nc {
+        let n = s.points.nodes[i];
+        let (rx, ry) = (map[n][0].unwrap(), map[n][1].unwrap());
+        convective += fx[i] * du[rx] + fy[i] * du[ry];
+        turning += u[rx] * fy[i] - u[ry] * fx[i];
+        lever += s.points.x_m[i] * fy[i] - s.points.y_m[i] * fx[i];
+    }
+    let w = s.omega_rad_per_s;
+    let (p_conv, p_turn) = (w * convective, w * turning);
+    let p_damp = crate::hub_force::ring_dissipation(&s, eta);
+    let rec = &out.records[step];
+    let m_def = rec.wheel.unwrap().contact_moment_nm;
+    eprintln!(
+        "free rolling steady: Ω ΣF·∂u/∂θ = {p_conv:.4} W vs damping {p_damp:.4} W + Ω Σ(u×F) {p_turn:.4} W = {:.4} W; road moment on the deformed tread {m_def:.5} N·m (on the reference geometry {lever:.4}, on the displacements {turning:.4}); hub My {:.2e} N·m",
+        p_damp + p_turn,
+        rec.wrench[4]
+    );
+    assert!(turning.abs() > 1.0, "the second-order moment should matter here: {turning} N·m");
+    // The rim rows carry the centrifugal radius growth (3.4e-4 of r), the points' lever does
+    // not: the moments agree to that share of the moment on the displacements.
+    assert!(m_def.abs() < 1e-3 * turning.abs(), "road moment on the deformed tread {m_def} N·m, expected 0 (moment on the displacements {turning} N·m)");
+    assert!(rec.wrench[4].abs() < 1e-6, "free wheel: hub My {} N·m, expected 0", rec.wrench[4]);
+    assert!((p_conv - p_damp - p_turn).abs() < 1e-4 * p_damp, "Ω ΣF·∂u/∂θ {p_conv} W vs damping {p_damp} W + Ω Σ(u×F) {p_turn} W");
+}
+
+/// Open finding (issue 15): this balance does not yet hold to 1e-3. Free rolling, 30 km/h,
+/// μ = 1, default damping (α = 750 /s), 1.2 s, means over the last 0.3 s (2026-12-17):
+/// power in −vΣF_x = 328.2 W against damping 282.8 W + sliding 102.7 W (gap −17.5 %).
+/// Before the second-order axle moment it was 247.3 W against 282.9 + 102.5 W (−56 %). What
+/// is left is the brush's discretisation, not the structure (the test above closes the
+/// structure's balance to 1e-6): its linear upstream interpolation diffuses the tread's
+/// deflection and misstates the material's rate in the patch. A cubic stencil, tried, brought
+/// the gap to −2.5 % (343.9 W against 281.9 + 70.5 W) but moved the slip-stiffness test 12 %
+/// off its independent estimate, so it is not in; the fix to build is the model's own ∂u/∂θ in
+/// the brush. Run with `--ignored` to see the numbers.
+#[test]
+#[ignore = "open finding: the brush's interpolated transport leaves 17.5 % (see the doc comment)"]
 fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
     // Free rolling on a level road, no torque, steady: the road (a drum) drives the tyre, and
     // the power it puts in, −v ΣF_x (the road's forces on the tyre, e1 x), is dissipated by

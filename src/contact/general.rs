@@ -256,6 +256,24 @@ impl General {
             .sum()
     }
 
+    /// After [`General::commit`]: the second-order part of [`General::moment_z`], the moment
+    /// of the road's forces on the points' displacements alone, `Σ_i (u_x f_y − u_y f_x)`,
+    /// N·m. A linear model's rim reactions balance the forces on the reference geometry
+    /// (`Σ X × f`); the forces act on the deformed tread, and this is what the carcass's
+    /// prestress by them carries to the rim on top (in free rolling on the default ring,
+    /// 3.0 N·m: the whole of the road's moment that the rim reactions missed).
+    pub fn moment_z_on_displacements(&self) -> f64 {
+        let nc = self.rc.len();
+        (0..nc)
+            .map(|i| {
+                let f = self.cart(&self.fcart, nc, i);
+                let u = self.cart(&self.ucart, nc, i);
+                let (ux, uy) = (self.rc[i][0] + u[0], self.rc[i][1] + u[1]);
+                ux * f[1] - uy * f[0]
+            })
+            .sum()
+    }
+
     /// Total longitudinal (t₁) tangential force, N.
     pub fn shear_total_n(&self, nc: usize) -> f64 {
         self.ft[..nc].iter().sum()

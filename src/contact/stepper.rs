@@ -134,6 +134,16 @@ impl<'a> Stepper<'a> {
         self.newton_total += st.iterations;
         self.newton_max = self.newton_max.max(st.iterations);
         self.newton_worst_residual_n = self.newton_worst_residual_n.max(st.residual_n);
+        // With friction: the brush's new deflections from the final forces, and the moment of
+        // the contact forces about the axle on the tread's displacement, which the linear rim
+        // reactions leave out (second order; it is what turns a free wheel).
+        let mut m_second = 0.0;
+        if let Some(gen) = self.general.as_mut() {
+            gen.commit(&self.h0, &self.f, sim.dt_s);
+            if gen.brush.is_some() {
+                m_second = gen.moment_z_on_displacements();
+            }
+        }
         // The forces in the step's Cartesian blocks (the normal forces themselves for +y only).
         let f: &[f64] = match &self.general {
             Some(g) => &g.fcart,
@@ -158,6 +168,7 @@ impl<'a> Stepper<'a> {
                 }
             }
             w = self.rim;
+            w[5] += m_second;
             if sim.use_momentum {
                 w[..3].copy_from_slice(&self.mom);
             }
@@ -185,15 +196,15 @@ impl<'a> Stepper<'a> {
         let mom_iso = e1_to_iso8855([self.mom[0], self.mom[1], self.mom[2]]);
         let (mut shear, mut friction_power, mut wheel) = (0.0, 0.0, None);
         if let Some(gen) = self.general.as_mut() {
-            gen.commit(&self.h0, &self.f, sim.dt_s);
             shear = gen.shear_total_n(nc);
             if let Some(b) = gen.brush.as_ref() {
                 friction_power = b.dissipation_w;
                 // The wheel: the spin of this step, the road's moment on the tyre, and (free)
                 // its advance to the next step under the tyre's moment on the rim (the rim
-                // reactions' Mz; the road's moment where a base has no rim rows).
+                // reactions' Mz with the second-order moment; the road's moment on the
+                // deformed tread where a base has no rim rows).
                 let m_z = gen.moment_z(&sim.points.x_m, &sim.points.y_m);
-                let m_rim = if sim.rim_rows.is_empty() { m_z } else { self.rim[5] };
+                let m_rim = if sim.rim_rows.is_empty() { m_z } else { w[5] };
                 let r = sim.base.rolling_radius_m;
                 let v = sim.speed_m_per_s;
                 let sample = match self.spin.as_mut() {
