@@ -241,13 +241,21 @@ struct Steady {
 }
 
 /// 0.4 s: the shear builds up with the relaxation length σ = C_κ/k_cx of the brush on this
-/// soft carcass (about 1 m, 0.13 s at 30 km/h), so 0.08 s is far from steady; averaged over
-/// the last 0.05 s, checked against the 0.05 s before (to `drift_of_fz` × Fz).
+/// soft carcass (about 0.7 m, 0.09 s at 30 km/h), so 0.08 s is far from steady; averaged over
+/// the last 0.05 s, checked against the 0.05 s before (to `drift_of_fz` × Fz). The slope's
+/// runs take 0.6 s ([`steady_for`]): the belt's creep against the rim (τ ≈ 75 ms) left the
+/// κ = −2 % run drifting by 7 N at 0.4 s.
 fn steady_at(kappa: f64, drift_of_fz: f64) -> Steady {
+    steady_for(kappa, drift_of_fz, 0.4)
+}
+
+/// [`steady_at`] over a run of `duration_s`.
+fn steady_for(kappa: f64, drift_of_fz: f64, duration_s: f64) -> Steady {
     let v = 30.0 / 3.6;
     let r0 = util::default_sim(&["duration_s=0.001"]).base.rolling_radius_m;
     let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 + kappa) * v / r0);
-    let sim = util::default_sim(&["speed_kmh=30", FLAT, "duration_s=0.4", &spin, "contact.friction.mu=1.0", "sample_rate_hz=10000"]);
+    let duration = format!("duration_s={duration_s}");
+    let sim = util::default_sim(&["speed_kmh=30", FLAT, &duration, &spin, "contact.friction.mu=1.0", "sample_rate_hz=10000"]);
     let out = sim.run(None, |_| {}).unwrap();
     let nc = sim.points.len();
     let r = &out.records;
@@ -296,8 +304,8 @@ fn steady_at(kappa: f64, drift_of_fz: f64) -> Steady {
 /// changing within ±δκ), and the steady state: the two runs of the difference are steady to
 /// 5e-4 Fz (1.8 N), which bounds the slope's error by 2 × 1.8 N / 2δκ = 1.7 % of it. The
 /// tolerance, 5 %, leaves room for a point switching between stick and slip within ±δκ.
-/// Measured (ring, 3.5 kN): κ0 = −1.25 %, 9 of 18 points sliding, slope 2.131e5 N against
-/// 2.140e5 N (−0.4 %); the rigid-carcass brush gives 1.52e6 N, the compliant carcass with
+/// Measured (ring, 3.5 kN, 2026-12-17): κ0 = −1.117 %, 7 of 18 points sliding, slope 2.727e5 N
+/// against 2.664e5 N (+2.3 %); the rigid-carcass brush gives 1.52e6 N, the compliant carcass with
 /// full stick 3.82e5 N: the carcass and the sliding, not the tread, set this tyre's slope.
 #[test]
 fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
@@ -312,8 +320,8 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
     // κ = 0 (for the record): near saturation, still creeping up by 0.4 %.
     let s0 = steady_at(0.0, 1.0);
     // Free rolling: secant iterations from a bracket below κ = 0 (driving saturates at κ = 0).
-    let (mut ka, mut sa) = (-0.02, steady_at(-0.02, 2e-3));
-    let (mut kb, mut sb) = (-0.01, steady_at(-0.01, 2e-3));
+    let (mut ka, mut sa) = (-0.02, steady_for(-0.02, 2e-3, 0.6));
+    let (mut kb, mut sb) = (-0.01, steady_for(-0.01, 2e-3, 0.6));
     for _ in 0..3 {
         if sb.fx.abs() < 0.01 * sb.fz {
             break;
@@ -325,8 +333,8 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
     let _ = (ka, sa);
     let (kappa0, free) = (kb, sb);
     let dk = 5e-4;
-    let sp = steady_at(kappa0 + dk, 5e-4);
-    let sm = steady_at(kappa0 - dk, 5e-4);
+    let sp = steady_for(kappa0 + dk, 5e-4, 0.6);
+    let sm = steady_for(kappa0 - dk, 5e-4, 0.6);
     let slope = (sp.fx - sm.fx) / (2.0 * dk);
     eprintln!("steady: Fx(κ=0) {:.1} N of μFz {:.1} N; free rolling κ0 = {kappa0:.5} (Fx {:.1} N); Fx(κ0 ± {dk}) {:.1} / {:.1} N", s0.fx, s0.fz, free.fx, sp.fx, sm.fx);
     // Independent estimates on the free-rolling patch.
@@ -393,7 +401,7 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
 /// a finished, finite run, free rolling before the cleat, and a longitudinal response
 /// comparable with the vertical one.
 ///
-/// Free rolling is the prescribed spin Ω = −(1 + κ0) v / r with κ0 = −1.247 %, the steady
+/// Free rolling is the prescribed spin Ω = −(1 + κ0) v / r with κ0 = −1.117 %, the steady
 /// free-rolling slip found by the slip-stiffness test above (Fx = 0 on the level road): −v/r
 /// with the unloaded radius drives this tyre at 99 % of μFz once the shear has built up. The
 /// brush's shear takes ~0.2 s (σ/v) to build up from the frictionless preload, so 1.5 m of
@@ -403,7 +411,7 @@ fn the_cleat_at_30_kmh_gives_a_longitudinal_peak_to_peak_comparable_with_the_ver
     let t0 = std::time::Instant::now();
     let v = 30.0 / 3.6;
     let r0 = util::default_sim(&["duration_s=0.001"]).base.rolling_radius_m;
-    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01247) * v / r0);
+    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * v / r0);
     let sim = util::default_sim(&["speed_kmh=30", &cleat_road(), "road_start_m=0.3", "duration_s=0.24", "contact.normal=\"road\"", "contact.friction.mu=1.0", &spin]);
     let all = util::records(&sim);
     assert_eq!(all.len(), sim.n_steps, "the run stopped early");

@@ -172,12 +172,43 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
     }
 }
 
+/// The brush's material rate uses the model's own ∂u/∂θ at the contact points (rows of GΦ):
+/// against the spectral derivative of the Cartesian mode shapes along the ring's line, for
+/// both formulations (the paper's G carries Ĵ, which the rows take off again).
+#[test]
+fn the_brush_derivative_rows_are_the_spectral_derivative_of_the_mode_shapes() {
+    for formulation in ["inertial", "paper"] {
+        let set = format!("formulation=\"{formulation}\"");
+        let s = sim(&[set.as_str(), "contact.friction.mu=1.0", "duration_s=0.001"]);
+        let b = &s.base;
+        let paper = formulation == "paper";
+        let rows = s.points.cartesian_derivative_rows(b, &s.model.ops.G_phi, paper);
+        let line = &b.lines[0];
+        let d = rolltyre::rotation::derivative::spectral_matrix(line.nodes.len());
+        let map = b.dof_map();
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        for (i, &node) in s.points.nodes.iter().enumerate() {
+            let j = line.nodes.iter().position(|&n| n == node).unwrap();
+            for comp in [0usize, 1] {
+                for k in 0..b.n_modes() {
+                    let expected: f64 = line.nodes.iter().enumerate().map(|(l, &n)| d[(j, l)] * b.phi[(map[n][comp].unwrap(), k)]).sum();
+                    worst = worst.max((rows[comp][(i, k)] - expected).abs());
+                    scale = scale.max(expected.abs());
+                }
+            }
+        }
+        eprintln!("{formulation}: derivative rows against the spectral derivative: worst {worst:.3e} of {scale:.3e}");
+        assert!(worst < 1e-9 * scale, "{formulation}: worst difference {worst:e} of {scale:e}");
+    }
+}
+
 /// The free-rolling wheel's steady state, checked against what the linear model itself must
 /// conserve (each side computed its own way):
 /// - the whole wheel's moment: the road's moment about the axle on the deformed tread
 ///   (`contact_moment_nm`, from the contact forces and displacements) vanishes where the spin
 ///   settles, which the spin equation reaches through the rim reactions' moment plus the
-///   second-order moment Σ u × F (the rim reactions alone miss 3.0 N·m of it here);
+///   second-order moment Σ u × F (the rim reactions alone miss 3.9 N·m of it here);
 /// - the power the contact forces put into the tyre's deformation, Ω Σ F·∂u/∂θ (Cartesian
 ///   ∂/∂θ of the modal response, by the spectral derivative on the ring's nodes), equals the
 ///   material damping (from η alone: `ring_dissipation`) plus Ω Σ (u × F)_z, the rate at which
@@ -238,16 +269,18 @@ fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping(
 
 /// Open finding (issue 15): this balance does not yet hold to 1e-3. Free rolling, 30 km/h,
 /// μ = 1, default damping (α = 750 /s), 1.2 s, means over the last 0.3 s (2026-12-17):
-/// power in −vΣF_x = 328.2 W against damping 282.8 W + sliding 102.7 W (gap −17.5 %).
-/// Before the second-order axle moment it was 247.3 W against 282.9 + 102.5 W (−56 %). What
-/// is left is the brush's discretisation, not the structure (the test above closes the
-/// structure's balance to 1e-6): its linear upstream interpolation diffuses the tread's
-/// deflection and misstates the material's rate in the patch. A cubic stencil, tried, brought
-/// the gap to −2.5 % (343.9 W against 281.9 + 70.5 W) but moved the slip-stiffness test 12 %
-/// off its independent estimate, so it is not in; the fix to build is the model's own ∂u/∂θ in
-/// the brush. Run with `--ignored` to see the numbers.
+/// power in −vΣF_x = 346.15 W against damping 281.79 W + sliding 67.83 W (gap −1.0 %).
+/// It was −56 % before the second-order axle moment and −17.5 % before the model's ∂u/∂θ in
+/// the brush. The brush now puts into the tyre exactly what the structure's balance (the test
+/// above, 1e-6) accounts for, so the gap is the tread elements' transport between the points:
+/// interpolating their deflection to the upstream angle does not carry their energy (linear
+/// interpolation lost 25 W here; the cubic stencil gives back 3.5 W, mostly where the
+/// deflection's slope jumps between stick and slip; a six-point one, 6 W). Closing it needs a
+/// transport that carries the elements' energy: the elements as material particles between
+/// the points, with the same weights for their kinematics and their forces. Run with
+/// `--ignored` to see the numbers.
 #[test]
-#[ignore = "open finding: the brush's interpolated transport leaves 17.5 % (see the doc comment)"]
+#[ignore = "open finding: the tread elements' transport leaves 1.0 % (see the doc comment)"]
 fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
     // Free rolling on a level road, no torque, steady: the road (a drum) drives the tyre, and
     // the power it puts in, −v ΣF_x (the road's forces on the tyre, e1 x), is dissipated by

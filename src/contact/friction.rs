@@ -21,13 +21,24 @@
 //! material path over one step (semi-Lagrangian, unconditionally stable for the transport):
 //!
 //! ```text
-//! q_trial,i = q^n(θ_i − ΩΔt) + [X⁰_i − R(−ΩΔt) X⁰_i] + v Δt e_x + w_i^{n+1} − w^n(θ_i − ΩΔt)
+//! q_trial,i = q^n(θ_i − ΩΔt) + [X⁰_i − R(−ΩΔt) X⁰_i] + v Δt e_x
+//!           + [s_i − s(θ_i − ΩΔt)] + [u_i^{n+1} − u_i^n + ΩΔt (∂u/∂θ)_i^n]
 //! ```
 //!
-//! with `w = (X − X⁰) + u` the displacement of the material point from the undeformed revolve
-//! (the static shape of a loaded base plus the modal response), values at the upstream angle
-//! interpolated linearly between the points of the same tread line, `q = 0` for material that
-//! enters the patch or is out of contact, and the rigid part exact. `w^{n+1} = d + r + H₀ F` is
+//! with `s = X − X⁰` the static shape of a loaded base against the undeformed revolve and `u`
+//! the modal response. The rigid part is exact. The response's material rate uses the model's
+//! own derivative `∂u/∂θ = (GΦ)η` at the points (output rows of the step), not an
+//! interpolation of u: in steady rolling the brush then puts into the tyre exactly the power
+//! `Ω Σ F·∂u/∂θ` that the modal model's energy identity accounts for (interpolating u between
+//! points 9 mm apart misstated it by 6 % of the damping on the default ring). The deflection at
+//! the upstream angle is interpolated between the points of the same tread line, cubic
+//! Lagrange on the four points around it (linear in a line's end intervals); `q = 0` for
+//! material that enters the patch or is out of contact; the static shape linearly.
+//! Interpolation does not carry the elements' energy exactly: linear interpolation is a
+//! numerical viscosity of about ½ v h at the Courant numbers ΩΔt/Δθ of a few hundredths
+//! that a contact step has (on the default ring in free rolling: 25 W against 61 W of
+//! sliding); the cubic stencil gives back 3.5 W of 68 W, mostly where the deflection's slope
+//! jumps between stick and slip (docs/wheel.md). `w^{n+1} = d + r + H₀ F` is
 //! implicit: the tangential forces of all points enter through the instantaneous compliance,
 //! and the stick/slip sets are found by an active-set iteration ([`Brush::solve`]).
 
@@ -36,8 +47,10 @@ use super::newton::SmallLu;
 /// Where point i's material was one step earlier, along its tread line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Upstream {
-    /// Between points `j0` and `j1` of the same line, weight `w` on `j1`.
-    Between { j0: usize, j1: usize, w: f64 },
+    /// Between points `j0` and `j1` of the same line, weight `w` on `j1` (linear, for the
+    /// static shape), and the four-point stencil `idx`, weights `cw`, for the deflection
+    /// (cubic Lagrange inside the line, the linear weights in its end intervals).
+    Between { j0: usize, j1: usize, w: f64, idx: [usize; 4], cw: [f64; 4] },
     /// Outside the line's points (material entering the patch): `q = 0`, `w` held at `at`.
     Outside { at: usize },
 }
@@ -67,6 +80,8 @@ pub struct Brush {
     pub q: Vec<[f64; 3]>,
     /// `w = shape + u` after the last finished step (e1), m.
     pub w: Vec<[f64; 3]>,
+    /// `∂u/∂θ` at the points after the last finished step (e1, Cartesian), m/rad.
+    pub dw: Vec<[f64; 3]>,
     /// The trial part known before the solve: `q_up + rigid + shape + r − w_up` (e1).
     pub base: Vec<[f64; 3]>,
     state: Vec<State>,
@@ -162,7 +177,7 @@ fn upstream_on_line(theta: &[f64], members: &[usize], i: usize, omega_dt: f64) -
     let target = theta[i] - omega_dt;
     let (lo, hi) = (members[0], members[members.len() - 1]);
     if omega_dt == 0.0 {
-        return Upstream::Between { j0: i, j1: i, w: 0.0 };
+        return Upstream::Between { j0: i, j1: i, w: 0.0, idx: [i; 4], cw: [1.0, 0.0, 0.0, 0.0] };
     }
     if target > theta[hi] {
         return Upstream::Outside { at: hi };
@@ -170,14 +185,33 @@ fn upstream_on_line(theta: &[f64], members: &[usize], i: usize, omega_dt: f64) -
     if target < theta[lo] {
         return Upstream::Outside { at: lo };
     }
-    for p in members.windows(2) {
+    for (k, p) in members.windows(2).enumerate() {
         let (a, b) = (p[0], p[1]);
         if target >= theta[a] && target <= theta[b] {
             let w = if theta[b] > theta[a] { (target - theta[a]) / (theta[b] - theta[a]) } else { 0.0 };
-            return Upstream::Between { j0: a, j1: b, w };
+            let (idx, cw) = if k >= 1 && k + 2 < members.len() {
+                let idx = [members[k - 1], a, b, members[k + 2]];
+                (idx, lagrange4(idx.map(|j| theta[j]), target))
+            } else {
+                ([a, b, a, a], [1.0 - w, w, 0.0, 0.0])
+            };
+            return Upstream::Between { j0: a, j1: b, w, idx, cw };
         }
     }
-    Upstream::Between { j0: i, j1: i, w: 0.0 }
+    Upstream::Between { j0: i, j1: i, w: 0.0, idx: [i; 4], cw: [1.0, 0.0, 0.0, 0.0] }
+}
+
+/// Weights of the cubic Lagrange interpolant through the (distinct) abscissae `x` at `t`.
+fn lagrange4(x: [f64; 4], t: f64) -> [f64; 4] {
+    let mut w = [1.0; 4];
+    for (m, wm) in w.iter_mut().enumerate() {
+        for n in 0..4 {
+            if n != m {
+                *wm *= (t - x[n]) / (x[m] - x[n]);
+            }
+        }
+    }
+    w
 }
 
 fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
@@ -206,24 +240,39 @@ impl Brush {
         kin.omega_upstream = omega;
     }
 
-    /// Before the solve: `base_i = q_up + rigid + shape + r_i − w_up` from the last step's
-    /// state and this step's history response `r` (e1 per point).
+    /// Before the solve: `base_i = q_up + rigid + shape_i − shape_up + r_i − u_i^n + ΩΔt
+    /// (∂u/∂θ)_i^n` from the last step's state and this step's history response `r` (e1 per
+    /// point).
     pub fn predict(&mut self, r: &[[f64; 3]]) {
+        let omega_dt = self.kin.omega_upstream * self.kin.dt;
         for i in 0..self.nc {
-            let (q_up, w_up) = match self.upstream[i] {
-                Upstream::Between { j0, j1, w } => {
+            let (q_up, s_up) = match self.upstream[i] {
+                Upstream::Between { j0, j1, w, idx, cw } => {
                     let mut q = [0.0; 3];
-                    let mut u = [0.0; 3];
+                    let mut sh = [0.0; 3];
                     for c in 0..3 {
-                        q[c] = (1.0 - w) * self.q[j0][c] + w * self.q[j1][c];
-                        u[c] = (1.0 - w) * self.w[j0][c] + w * self.w[j1][c];
+                        q[c] = (0..4).map(|m| cw[m] * self.q[idx[m]][c]).sum();
+                        sh[c] = (1.0 - w) * self.shape[j0][c] + w * self.shape[j1][c];
                     }
-                    (q, u)
+                    (q, sh)
                 }
-                Upstream::Outside { at } => ([0.0; 3], self.w[at]),
+                Upstream::Outside { at } => ([0.0; 3], self.shape[at]),
             };
             for c in 0..3 {
-                self.base[i][c] = q_up[c] + self.rigid[i][c] + self.shape[i][c] + r[i][c] - w_up[c];
+                let u_n = self.w[i][c] - self.shape[i][c];
+                self.base[i][c] = q_up[c] + self.rigid[i][c] + self.shape[i][c] - s_up[c] + r[i][c] - u_n + omega_dt * self.dw[i][c];
+            }
+        }
+    }
+
+    /// After a step's outputs: `∂u/∂θ` at the points from the step's derivative rows (`d`,
+    /// the Cartesian blocks' order `BLOCK[a]·Nc + i`, `dirs` blocks).
+    pub fn set_rate(&mut self, d: &[f64], dirs: usize) {
+        let nc = self.nc;
+        for i in 0..nc {
+            for a in 0..3 {
+                let b = super::normal::BLOCK[a];
+                self.dw[i][a] = if b < dirs { d[b * nc + i] } else { 0.0 };
             }
         }
     }
@@ -386,6 +435,8 @@ pub struct BrushSetup {
     pub shape: Vec<[f64; 3]>,
     /// `w` at the static start: shape + the static displacement.
     pub w0: Vec<[f64; 3]>,
+    /// `∂u/∂θ` of the static displacement at the points.
+    pub dw0: Vec<[f64; 3]>,
     pub kin: SpinKinematics,
 }
 
@@ -403,6 +454,7 @@ impl BrushSetup {
             shape: self.shape.clone(),
             q: vec![[0.0; 3]; nc],
             w: self.w0.clone(),
+            dw: self.dw0.clone(),
             base: vec![[0.0; 3]; nc],
             state: vec![State::Stick; nc],
             dissipation_w: 0.0,
@@ -410,5 +462,48 @@ impl BrushSetup {
             kin: self.kin.clone(),
             scratch: BrushScratch::new(nc * nt),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A field given at the line's points, at the upstream location: (cubic stencil, linear).
+    fn at(up: Upstream, f: &[f64]) -> Option<(f64, f64)> {
+        match up {
+            Upstream::Between { j0, j1, w, idx, cw } => Some((idx.iter().zip(&cw).map(|(&j, &c)| c * f[j]).sum(), (1.0 - w) * f[j0] + w * f[j1])),
+            Upstream::Outside { .. } => None,
+        }
+    }
+
+    #[test]
+    fn the_upstream_stencils_carry_a_cubic_inside_the_line_and_a_straight_line_everywhere() {
+        // A non-uniform line, listed out of order (the sorting is part of what is checked).
+        let theta = [0.31, -0.2, 0.0, 0.12, -0.07, 0.2, -0.33];
+        let sorted = sorted_lines(&theta, &[0; 7]);
+        let cubic = |x: f64| 0.4 - 1.3 * x + 2.1 * x * x - 5.0 * x * x * x;
+        let line = |x: f64| 0.4 - 1.3 * x;
+        let fc: Vec<f64> = theta.iter().map(|&x| cubic(x)).collect();
+        let fl: Vec<f64> = theta.iter().map(|&x| line(x)).collect();
+        let mut interior = 0;
+        for (i, &th) in theta.iter().enumerate() {
+            for omega_dt in [0.013, -0.021, 0.05] {
+                let target = th - omega_dt;
+                let up = upstream_on_line(&theta, &sorted[i], i, omega_dt);
+                if !(-0.33..=0.31).contains(&target) {
+                    assert!(at(up, &fc).is_none(), "point {i}, ΩΔt {omega_dt}: {target} lies outside the line");
+                    continue;
+                }
+                let (c, l) = at(up, &fl).unwrap();
+                assert!((c - line(target)).abs() < 1e-12 && (l - line(target)).abs() < 1e-12, "point {i}, ΩΔt {omega_dt}: a straight line at {target}: cubic {c}, linear {l}, expected {}", line(target));
+                if target > -0.2 && target < 0.2 {
+                    interior += 1;
+                    let (c, _) = at(up, &fc).unwrap();
+                    assert!((c - cubic(target)).abs() < 1e-12, "point {i}, ΩΔt {omega_dt}: the cubic at {target}: got {c}, expected {}", cubic(target));
+                }
+            }
+        }
+        assert!(interior >= 10, "only {interior} interior cases");
     }
 }

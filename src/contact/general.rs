@@ -261,7 +261,7 @@ impl General {
     /// N·m. A linear model's rim reactions balance the forces on the reference geometry
     /// (`Σ X × f`); the forces act on the deformed tread, and this is what the carcass's
     /// prestress by them carries to the rim on top (in free rolling on the default ring,
-    /// 3.0 N·m: the whole of the road's moment that the rim reactions missed).
+    /// 3.9 N·m: the whole of the road's moment that the rim reactions missed).
     pub fn moment_z_on_displacements(&self) -> f64 {
         let nc = self.rc.len();
         (0..nc)

@@ -232,6 +232,52 @@ impl ContactPoints {
         out
     }
 
+    /// The points' Cartesian ∂u/∂θ per unit modal coordinate (x, y, z; Nc × m each): the
+    /// circumferential derivative at fixed Cartesian components, the material rate of a
+    /// steady Eulerian field, from the model's own derivative `G Φ` (`g_phi`, ndof × m;
+    /// `paper`: that G carries Ĵ, taken off again). A radial scalar DOF `w n` contributes
+    /// `(∂w/∂θ) n + w ẑ × n` (its normal turns with the material).
+    pub fn cartesian_derivative_rows(&self, base: &ModalBase, g_phi: &Mat<f64>, paper: bool) -> [Mat<f64>; 3] {
+        let map = base.dof_map();
+        let m = base.n_modes();
+        let nc = self.len();
+        let mut normal = vec![[0.0; 3]; base.nodes.len()];
+        for c in &base.contact {
+            let len = (c.normal[0] * c.normal[0] + c.normal[1] * c.normal[1] + c.normal[2] * c.normal[2]).sqrt();
+            if len > 0.0 {
+                normal[c.node] = [c.normal[0] / len, c.normal[1] / len, c.normal[2] / len];
+            }
+        }
+        let mut out = [Mat::<f64>::zeros(nc, m), Mat::<f64>::zeros(nc, m), Mat::<f64>::zeros(nc, m)];
+        for (i, &node) in self.nodes.iter().enumerate() {
+            let row = |k: DofKind| map[node][k.code() as usize];
+            let cart = [row(DofKind::Ux), row(DofKind::Uy), row(DofKind::Uz)];
+            let n = normal[node];
+            let turn = [-n[1], n[0], 0.0];
+            for a in 0..3 {
+                if let Some(r) = cart[a] {
+                    for k in 0..m {
+                        out[a][(i, k)] = g_phi[(r, k)];
+                    }
+                } else if let Some(r) = row(DofKind::Radial) {
+                    for k in 0..m {
+                        out[a][(i, k)] = n[a] * g_phi[(r, k)] + turn[a] * base.phi[(r, k)];
+                    }
+                }
+            }
+            if paper {
+                // G u = ∂u/∂θ + Ĵ u with Ĵ u = (u_y, −u_x, 0) on Cartesian pairs.
+                if let (Some(rx), Some(ry)) = (cart[0], cart[1]) {
+                    for k in 0..m {
+                        out[0][(i, k)] -= base.phi[(ry, k)];
+                        out[1][(i, k)] += base.phi[(rx, k)];
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Whether any point has a lateral (z) displacement.
     pub fn has_lateral_dofs(&self, base: &ModalBase) -> bool {
         let map = base.dof_map();

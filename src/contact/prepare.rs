@@ -8,6 +8,7 @@ use super::friction::{BrushSetup, SpinKinematics};
 use super::scenario::NormalMode;
 use super::stability::{self, Stability};
 use super::newton::Newton;
+use super::normal::BLOCK;
 use super::preload::{solve_static, Target};
 use super::residual::residual_for;
 use super::scenario::{Footprint, HubForce, Scenario, SolverPath};
@@ -15,7 +16,7 @@ use super::simulate::Simulation;
 use super::{ContactError, ContactInputs, ContactPoints, PenaltyLaw};
 use crate::modal_base::{Damping, DofKind, ModalBase};
 use crate::road::FootprintMode;
-use crate::rotation::{DerivativeMethod, RotatingModel};
+use crate::rotation::{DerivativeMethod, Formulation, RotatingModel};
 use crate::units::{kmh_to_m_per_s, rad_per_s_to_hz, spin_rad_per_s};
 use crate::Error;
 use faer::c64;
@@ -451,6 +452,7 @@ impl Simulation {
             ));
         }
         let stability = Stability { rho_normal: rho_n, rho_tangential: rho_t, contact_resonance_hz: resonance };
+        let mut deriv_rows: Vec<Vec<c64>> = vec![Vec::new(); dirs * nc];
         let brush = if friction {
             let (theta, line) = points.angles_and_lines(&base);
             let eta_s = &statics.eta;
@@ -468,11 +470,25 @@ impl Simulation {
                 }
                 w0.push(w);
             }
+            // The material's rate of u in the patch: the model's own ∂u/∂θ at the points, at the
+            // static start and (as output rows of the step) at every step.
+            let dcart = points.cartesian_derivative_rows(&base, &model.ops.G_phi, sc.formulation == Formulation::Paper);
+            let dw0: Vec<[f64; 3]> = (0..nc).map(|i| std::array::from_fn(|a| (0..base.n_modes()).map(|k| dcart[a][(i, k)] * eta_s[k]).sum())).collect();
+            let m = base.n_modes();
+            for a in 0..3 {
+                if BLOCK[a] < dirs {
+                    for i in 0..nc {
+                        let q: Vec<f64> = (0..2 * m).map(|j| if j < m { dcart[a][(i, j)] } else { 0.0 }).collect();
+                        deriv_rows[BLOCK[a] * nc + i] = foh.state_row(&q);
+                    }
+                }
+            }
             let kin = SpinKinematics::new(x0s, theta, &line, v, dt, omega);
             let upstream = kin.upstream(omega);
             let rigid = kin.rigid(omega);
-            Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, kin })
+            Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, dw0, kin })
         } else {
+            deriv_rows.clear();
             None
         };
         // A free wheel (crate::wheel::spin): something must drive it, and its step is explicit
@@ -542,6 +558,7 @@ impl Simulation {
             mom_force,
             use_momentum,
             probe_rows: foh.output_rows(&probe_rows),
+            deriv_rows: foh.output_rows(&deriv_rows),
             foh,
         };
         // Before any step: the static patch must lie inside the contact points, and the run's

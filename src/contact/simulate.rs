@@ -162,6 +162,9 @@ pub struct Simulation {
     /// The hub force comes from the momentum balance (`hub_force`), not the rim reactions.
     pub(super) use_momentum: bool,
     pub(super) probe_rows: OutputRows,
+    /// With friction: the points' Cartesian ∂u/∂θ (dirs·Nc rows, the Cartesian blocks'
+    /// order), for the brush's material rate; empty without.
+    pub(super) deriv_rows: OutputRows,
     /// Force directions per point in the step: 1 (+y), 2 (blocks [y; x]) or 3 ([y; x; z]).
     pub dirs: usize,
     pub normal_mode: NormalMode,

@@ -46,6 +46,8 @@ pub struct Stepper<'a> {
     rim: [f64; 6],
     mom: [f64; 3],
     probe_buf: Vec<f64>,
+    /// The points' ∂u/∂θ of the step (friction), the Cartesian blocks' order.
+    deriv_buf: Vec<f64>,
     eta_buf: Vec<f64>,
     /// Beyond the vertical (road normals, friction): the general solve and its state.
     general: Option<General>,
@@ -85,6 +87,7 @@ impl<'a> Stepper<'a> {
             rim: [0.0; 6],
             mom: [0.0; 3],
             probe_buf: vec![0.0; sim.probe_rows.len()],
+            deriv_buf: vec![0.0; sim.deriv_rows.len()],
             eta_buf: Vec::new(),
             general: (sim.dirs > 1).then(|| General::new(sim)),
             spin: sim.free_spin.clone(),
@@ -248,12 +251,18 @@ impl<'a> Stepper<'a> {
         if !sim.probe_rows.is_empty() {
             sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
         }
+        if !sim.deriv_rows.is_empty() {
+            sim.deriv_rows.eval(&self.y, f, &mut self.deriv_buf);
+        }
         if frame {
             let x = sim.foh.to_state(&sim.foh.state_of(&self.y, f));
             self.eta_buf.clear();
             self.eta_buf.extend_from_slice(&x[..sim.base.n_modes()]);
         }
         sim.foh.advance(&mut self.y, f);
+        if let Some(br) = self.general.as_mut().and_then(|g| g.brush.as_mut()) {
+            br.set_rate(&self.deriv_buf, sim.dirs);
+        }
         std::mem::swap(&mut self.f_prev, &mut self.f);
         Ok(record)
     }
