@@ -100,7 +100,15 @@ impl OutputRows {
     }
     /// `out[r] = Re(a_r · z)` for the state `z = y + β₁ V⁻¹B f`.
     pub fn eval(&self, y: &StepState, f: &[f64], out: &mut [f64]) {
+        self.eval_where(y, f, out, |_| true);
+    }
+
+    /// As [`OutputRows::eval`], for the rows `r` with `pick(r)` only (the others untouched).
+    pub fn eval_where(&self, y: &StepState, f: &[f64], out: &mut [f64], pick: impl Fn(usize) -> bool) {
         for r in 0..self.a.rows {
+            if !pick(r) {
+                continue;
+            }
             let (ar, ai) = self.a.row(r);
             let mut s = kernels::re_dot(ar, ai, &y.re, &y.im);
             let af = &self.af[r * self.nc..(r + 1) * self.nc];

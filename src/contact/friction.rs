@@ -265,6 +265,24 @@ impl Brush {
         }
     }
 
+    /// The points whose `∂u/∂θ` the next step needs (`want[i]`): those loaded now (`fn_[i] >
+    /// 0`) and their two neighbours on either side along the tread line, where material
+    /// enters or leaves the patch; the trial of any other point has no force to act on. A
+    /// point that first touches away from the patch (a cleat's edge) starts with no deflection
+    /// and the rate from its last evaluation, an error of ΩΔt ∂u/∂θ in one step's increment.
+    pub fn wanted_rates(&self, fn_: &[f64], want: &mut [bool]) {
+        want.iter_mut().for_each(|w| *w = false);
+        for (i, &f) in fn_.iter().enumerate() {
+            if f > 0.0 {
+                let line = &self.kin.sorted_line[i];
+                let k = line.iter().position(|&j| j == i).unwrap_or(0);
+                for &j in &line[k.saturating_sub(2)..(k + 3).min(line.len())] {
+                    want[j] = true;
+                }
+            }
+        }
+    }
+
     /// After a step's outputs: `∂u/∂θ` at the points from the step's derivative rows (`d`,
     /// the Cartesian blocks' order `BLOCK[a]·Nc + i`, `dirs` blocks).
     pub fn set_rate(&mut self, d: &[f64], dirs: usize) {

@@ -22,6 +22,11 @@ use super::simulate::Simulation;
 use super::ContactError;
 use faer::Mat;
 
+/// How far clear of the road, m, an unloaded point must be for its compliances to be left
+/// out of the step's rebuild: far more than the displacement that one step's change of the
+/// forces can cause through the instantaneous compliance.
+const CANDIDATE_MARGIN_M: f64 = 2e-3;
+
 /// Scratch and state of the general contact solve.
 pub struct General {
     pub dirs: usize,
@@ -34,6 +39,8 @@ pub struct General {
     gv: Vec<f64>,
     gamma: Vec<f64>,
     pub rc: Vec<[f64; 3]>,
+    /// The points that can touch in this step (loaded, or within CANDIDATE_MARGIN_M).
+    candidate: Vec<bool>,
     /// Cartesian forces (D·Nc) and displacements.
     pub fcart: Vec<f64>,
     ucart: Vec<f64>,
@@ -63,6 +70,7 @@ impl General {
             gv: vec![0.0; nc],
             gamma: vec![0.0; nc],
             rc: vec![[0.0; 3]; nc],
+            candidate: vec![true; nc],
             fcart: sim.forces_static_cart.clone(),
             ucart: vec![0.0; dirs * nc],
             ft: vec![0.0; nt * nc],
@@ -129,6 +137,17 @@ impl General {
         for i in 0..nc {
             let (s, z) = (s_hub + sim.points.x_m[i], sc.road_offset_m + sim.points.z_m[i]);
             self.gv[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i];
+            self.rc[i] = self.cart(r, nc, i);
+            // A point more than CANDIDATE_MARGIN_M clear of the road, and unloaded, cannot touch
+            // in this step: its frame and its rows of N and T are left as they were (they meet
+            // no force).
+            let was = self.candidate[i];
+            self.candidate[i] = !self.frames_set || f[i] > 0.0 || self.gv[i] - self.rc[i][1] > -CANDIDATE_MARGIN_M;
+            if !self.candidate[i] {
+                continue;
+            }
+            // Its rows were left out while it could not touch: rebuild them.
+            changed |= !was;
             let fr = match sim.normal_mode {
                 NormalMode::Vertical => Frame::LEVEL,
                 NormalMode::Road => {
@@ -141,13 +160,12 @@ impl General {
                 self.frames[i] = fr;
                 self.frames_t[i] = fr.t;
             }
-            self.rc[i] = self.cart(r, nc, i);
         }
         if changed {
             self.frames_set = true;
             let nt = self.nt;
-            for j in 0..nc {
-                for i in 0..nc {
+            for j in (0..nc).filter(|&j| self.candidate[j]) {
+                for i in (0..nc).filter(|&i| self.candidate[i]) {
                     let b = block(h0, nc, self.dirs, i, j);
                     let (fi, fj) = (&self.frames[i], &self.frames[j]);
                     self.nmat[(i, j)] = quad(&fi.n, &b, &fj.n);

@@ -46,8 +46,10 @@ pub struct Stepper<'a> {
     rim: [f64; 6],
     mom: [f64; 3],
     probe_buf: Vec<f64>,
-    /// The points' ∂u/∂θ of the step (friction), the Cartesian blocks' order.
+    /// The points' ∂u/∂θ of the step (friction), the Cartesian blocks' order, and the points
+    /// it is evaluated for.
     deriv_buf: Vec<f64>,
+    deriv_want: Vec<bool>,
     eta_buf: Vec<f64>,
     /// Beyond the vertical (road normals, friction): the general solve and its state.
     general: Option<General>,
@@ -88,6 +90,7 @@ impl<'a> Stepper<'a> {
             mom: [0.0; 3],
             probe_buf: vec![0.0; sim.probe_rows.len()],
             deriv_buf: vec![0.0; sim.deriv_rows.len()],
+            deriv_want: vec![false; sim.points.len()],
             eta_buf: Vec::new(),
             general: (sim.dirs > 1).then(|| General::new(sim)),
             spin: sim.free_spin.clone(),
@@ -143,8 +146,9 @@ impl<'a> Stepper<'a> {
         let mut m_second = 0.0;
         if let Some(gen) = self.general.as_mut() {
             gen.commit(&self.h0, &self.f, sim.dt_s);
-            if gen.brush.is_some() {
+            if let Some(br) = gen.brush.as_ref() {
                 m_second = gen.moment_z_on_displacements();
+                br.wanted_rates(&self.f, &mut self.deriv_want);
             }
         }
         // The forces in the step's Cartesian blocks (the normal forces themselves for +y only).
@@ -252,7 +256,8 @@ impl<'a> Stepper<'a> {
             sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
         }
         if !sim.deriv_rows.is_empty() {
-            sim.deriv_rows.eval(&self.y, f, &mut self.deriv_buf);
+            let want = &self.deriv_want;
+            sim.deriv_rows.eval_where(&self.y, f, &mut self.deriv_buf, |r| want[r % nc]);
         }
         if frame {
             let x = sim.foh.to_state(&sim.foh.state_of(&self.y, f));
