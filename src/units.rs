@@ -56,6 +56,18 @@ pub fn downstream_dtheta_sign(omega_rad_per_s: f64) -> f64 {
 /// Vector components in the model frame e1 (x forward, y up, z right) → ISO 8855 vehicle
 /// axes (X forward, Y left, Z up). A proper rotation, so it maps forces and moments alike.
 #[inline]
+/// A power-like quantity (PSD, band power) in dB: `10 log10 x`, with `x` floored at `floor`
+/// (so that a zero draws at a level, not −∞).
+pub fn power_db(x: f64, floor: f64) -> f64 {
+    10.0 * x.max(floor).log10()
+}
+
+/// An amplitude (a receptance, a spectrum line) in dB: `20 log10 x`, with `x` floored at
+/// `floor`.
+pub fn amplitude_db(x: f64, floor: f64) -> f64 {
+    20.0 * x.max(floor).log10()
+}
+
 pub fn e1_to_iso8855(v: [f64; 3]) -> [f64; 3] {
     [v[0], -v[2], v[1]]
 }

@@ -172,6 +172,20 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
     }
 }
 
+/// Steady free rolling (level road, no torque): a first run finds the spin the wheel settles
+/// at, a second starts there (with surface frames at 100 Hz for the energy checks).
+fn steady_free_rolling() -> (Simulation, rolltyre::contact::simulate::RunOutput) {
+    let mut sets = COMMON.to_vec();
+    sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
+    let first = util::records(&sim(&sets));
+    let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
+    let start = format!("wheel.spin_rad_per_s={omega1:e}");
+    sets.extend([start.as_str(), "output.frame_rate_hz=100"]);
+    let s = sim(&sets);
+    let out = s.run(None, |_| {}).unwrap();
+    (s, out)
+}
+
 /// The brush's material rate uses the model's own ∂u/∂θ at the contact points (rows of GΦ):
 /// against the spectral derivative of the Cartesian mode shapes along the ring's line, for
 /// both formulations (the paper's G carries Ĵ, which the rows take off again).
@@ -216,14 +230,7 @@ fn the_brush_derivative_rows_are_the_spectral_derivative_of_the_mode_shapes() {
 ///   Cartesian one by ẑ ×).
 #[test]
 fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping() {
-    let mut sets = COMMON.to_vec();
-    sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
-    let first = util::records(&sim(&sets));
-    let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
-    let start = format!("wheel.spin_rad_per_s={omega1:e}");
-    sets.extend([start.as_str(), "output.frame_rate_hz=100"]);
-    let s = sim(&sets);
-    let out = s.run(None, |_| {}).unwrap();
+    let (s, out) = steady_free_rolling();
     let (b, nc, m) = (&s.base, s.points.len(), s.base.n_modes());
     let fr = out.frames.as_ref().unwrap();
     let eta = &fr.eta[(fr.t_s.len() - 1) * m..];
@@ -287,14 +294,7 @@ fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
     // the material damping (computed independently from the response: the modal damping on
     // the body-frame rate of u = Φη, crate::hub_force::ring_dissipation) and by the sliding
     // tread elements. The mean hub Fx is then minus the rolling-resistance force P / v.
-    let mut sets = COMMON.to_vec();
-    sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
-    let first = util::records(&sim(&sets));
-    let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
-    let start = format!("wheel.spin_rad_per_s={omega1:e}");
-    sets.extend([start.as_str(), "output.frame_rate_hz=100"]);
-    let s = sim(&sets);
-    let out = s.run(None, |_| {}).unwrap();
+    let (s, out) = steady_free_rolling();
     let rec = &out.records;
     let fr = out.frames.as_ref().unwrap();
     let m = s.base.n_modes();

@@ -429,7 +429,7 @@ fn every_command_refuses_each_class_of_bad_input_with_one_line_exit_code_and_not
 /// line, for a command that prints much (the default scenario) and one that prints a table.
 #[cfg(target_os = "linux")]
 #[test]
-fn issue14_stdout_on_a_full_disk_is_exit_1_with_one_line() {
+fn stdout_on_a_full_disk_is_exit_1_with_one_line() {
     let d = TempDir::new("robust-stdout-full");
     for args in [&["scenario", "--print-default"][..], &["road", "sample", "x.csv", "--at", "0.5", "1.5"][..]] {
         std::fs::write(d.join("x.csv"), "s_m,height_m\n0,0\n1,0.001\n2,0\n").unwrap();
@@ -449,7 +449,7 @@ fn issue14_stdout_on_a_full_disk_is_exit_1_with_one_line() {
 /// file give exit 1, one line naming the file, and no partial or temporary file.
 #[cfg(target_os = "linux")]
 #[test]
-fn issue14_a_disk_that_fills_while_writing_a_plot_or_a_road_is_exit_1_naming_the_file() {
+fn a_disk_that_fills_while_writing_a_plot_or_a_road_is_exit_1_naming_the_file() {
     use std::os::unix::process::CommandExt;
     let d = TempDir::new("robust-disk-full");
     std::fs::write(d.join("flat.csv"), "s_m,height_m\n0,0\n1,0.001\n2,0\n3,0\n").unwrap();
@@ -488,7 +488,7 @@ fn issue14_a_disk_that_fills_while_writing_a_plot_or_a_road_is_exit_1_naming_the
 /// Item 2: a spacing of 1e-300 m no longer indexes out of bounds in the IRI: the analysis
 /// ends normally and says the IRI is not computed (the profile is far shorter than 11 m).
 #[test]
-fn issue14_road_info_with_a_spacing_of_1e_300_m_does_not_panic() {
+fn road_info_with_a_spacing_of_1e_300_m_does_not_panic() {
     let d = TempDir::new("robust-tiny-spacing");
     std::fs::write(d.join("t.csv"), "s_m,height_m\n0,0\n1e-300,0\n2e-300,0\n").unwrap();
     let r = run_bounded_in(&["road", "info", "t.csv"], d.path(), &[]);
@@ -500,7 +500,7 @@ fn issue14_road_info_with_a_spacing_of_1e_300_m_does_not_panic() {
 /// Item 11: `road convert` writes numbers that read back exactly: spacings below 1 µm (and
 /// heights below 1 nm) are no longer rounded to zero, and the converted file is accepted.
 #[test]
-fn issue14_road_convert_round_trips_sub_micrometre_spacings_exactly() {
+fn road_convert_round_trips_sub_micrometre_spacings_exactly() {
     let d = TempDir::new("robust-convert-precision");
     let s: Vec<f64> = (0..6).map(|i| i as f64 * 2.5e-7).collect();
     let h = [0.0, 1.25e-12, -3.0e-10, 0.001, 0.0123456789012345, 0.0];
@@ -531,7 +531,7 @@ fn issue14_road_convert_round_trips_sub_micrometre_spacings_exactly() {
 /// Item 14: a modal base whose contact normals point inwards is refused when loaded, naming
 /// the candidate; so is one whose normals are not unit vectors.
 #[test]
-fn issue14_a_modal_base_with_inward_contact_normals_is_refused() {
+fn a_modal_base_with_inward_contact_normals_is_refused() {
     use rolltyre::modal_base::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
     let d = TempDir::new("robust-normals");
     let npz = accepted_seed("modal_base", "ring-analytic.npz");
@@ -554,7 +554,7 @@ fn issue14_a_modal_base_with_inward_contact_normals_is_refused() {
 /// Item 16: a CalculiX matrix file cut short (27 % of its lines, mid-column) is refused as
 /// incomplete, naming the file; the complete file is accepted.
 #[test]
-fn issue14_a_cut_mass_or_stiffness_file_is_refused_as_incomplete() {
+fn a_cut_mass_or_stiffness_file_is_refused_as_incomplete() {
     use rolltyre::modal_base::calculix::matrices::parse_upper_triangle;
     let full = String::from_utf8(accepted_seed("calculix", "mat.mas")[1..].to_vec()).unwrap();
     let lines: Vec<&str> = full.lines().collect();
@@ -573,7 +573,7 @@ fn issue14_a_cut_mass_or_stiffness_file_is_refused_as_incomplete() {
 /// stops (exit code 130, one line saying so) and writes nothing: no output, no temporary file.
 #[cfg(unix)]
 #[test]
-fn issue14_ctrl_c_stops_frf_campbell_dispersion_and_model_building_with_130_and_writes_nothing() {
+fn ctrl_c_stops_frf_campbell_dispersion_and_model_building_with_130_and_writes_nothing() {
     let d = TempDir::new("robust-sigint-commands");
     let cases: [(&str, &[&str]); 6] = [
         ("frequency:20", &["frf", "ring-fe-foundation", "--freq-hz", "0:500:400", "-o", "f.csv", "--plot", "f.png"]),

@@ -21,7 +21,7 @@ if ((${#need_apt[@]})); then
   fi
 fi
 
-# ---- Python readers (issue 21, formats): every reader pinned to the version the tests were
+# ---- Python readers (the formats' independent checks): every reader pinned to the version the tests were
 # checked with; a .venv holding other versions is brought to these. To move on, change a pin
 # here and rerun this script.
 #   numpy, mcap, mcap-ros2-support, mcap-protobuf-support, protobuf: the MCAP checks

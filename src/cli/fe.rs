@@ -427,7 +427,7 @@ fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
     }
     let hdr: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
     let mut t = CsvTable::new(&hdr);
-    let db = |y: c64| 20.0 * y.norm().max(1e-300).log10();
+    let db = |y: c64| crate::units::amplitude_db(y.norm(), 1e-300);
     for (i, f) in f_hz.iter().enumerate() {
         let mut row = vec![format!("{f:.6}")];
         for c in &curves {

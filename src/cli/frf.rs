@@ -110,10 +110,7 @@ fn parse_list(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
 
 /// Angle of a node from the contact point, degrees, positive downstream, in (−180, 180].
 pub(super) fn angle_from_contact_deg(base: &ModalBase, node: usize, contact: usize, omega: f64) -> f64 {
-    let th = |n: usize| {
-        let p = base.nodes_undeformed[n];
-        p[1].atan2(p[0])
-    };
+    let th = |n: usize| base.node_theta(n);
     let d = (th(node) - th(contact) + std::f64::consts::PI).rem_euclid(TWO_PI) - std::f64::consts::PI;
     let d = d * crate::frequency::dispersion::downstream_sign(omega) as f64;
     let deg = d.to_degrees();
@@ -182,7 +179,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
             for (ri, (p, _)) in resp.iter().enumerate() {
                 let z = h[fi][(ri, 0)];
                 let ang = angle_from_contact_deg(&s.base, p.node, exc.node, s.omega);
-                let lvl = 20.0 * z.norm().max(1e-300).log10();
+                let lvl = crate::units::amplitude_db(z.norm(), 1e-300);
                 let side = if ang.abs() < 1e-9 || (ang.abs() - 180.0).abs() < 1e-9 {
                     "contact_or_antipode"
                 } else if ang > 0.0 {
@@ -248,7 +245,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
                 .iter()
                 .map(|&ri| {
                     let (pr, d) = &resp[ri];
-                    let pts = freqs.iter().enumerate().map(|(fi, &f)| (f, 20.0 * h[fi][(ri, 0)].norm().max(1e-300).log10())).collect();
+                    let pts = freqs.iter().enumerate().map(|(fi, &f)| (f, crate::units::amplitude_db(h[fi][(ri, 0)].norm(), 1e-300))).collect();
                     (format!("node {} {}", pr.node, d.as_str()), pts)
                 })
                 .collect();

@@ -1,6 +1,6 @@
 //! `rolltyre simulate [SCENARIO.toml]` and `rolltyre scenario --print-default`.
 
-use crate::contact::scenario::{Scenario, DEFAULT_SCENARIO};
+use crate::contact::scenario::{Override, Scenario, DEFAULT_SCENARIO};
 use crate::contact::simulate::Simulation;
 use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
 use crate::output::hub::{plot_hub, summarise, write_hub_csv, Summary};
@@ -87,23 +87,20 @@ pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 }
 
 pub fn run(a: SimulateArgs) -> Result<(), Error> {
-    let mut sets = a.set.clone();
+    // --set, then the typed flags (they win over both the file and --set).
+    let mut overrides = Override::parse_all(&a.set)?;
     if !a.probe.is_empty() {
-        let list = a.probe.iter().map(|p| format!("\"{p}\"")).collect::<Vec<_>>().join(", ");
-        sets.push(format!("output.probes=[{list}]"));
+        overrides.push(Override::typed("output.probes", toml::Value::Array(a.probe.iter().map(|p| toml::Value::String(p.clone())).collect())));
     }
     if a.residual_flexibility {
-        sets.push("contact.residual_flexibility=true".into());
+        overrides.push(Override::typed("contact.residual_flexibility", toml::Value::Boolean(true)));
     }
-    let mut scenario = match &a.scenario {
-        Some(p) => Scenario::load(p, &sets)?,
-        None => Scenario::default_with(&sets)?,
-    };
+    let mut scenario = Scenario::load_or_default(a.scenario.as_deref(), overrides)?;
     let mcap_path = a.mcap.clone().or_else(|| scenario.output.mcap.path_in(&a.output));
     // response.npz only when the scenario asks for frames; the MCAP log needs them anyway.
     let npz = scenario.output.frame_rate_hz > 0.0;
-    if mcap_path.is_some() && !npz {
-        scenario.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(scenario.sample_rate_hz);
+    if mcap_path.is_some() {
+        scenario.frames_for_mcap();
     }
     // Every file this run writes, checked before any work: none may exist (without --force),
     // none may be a device or pipe, no two may be the same file.

@@ -12,7 +12,7 @@
 use super::common::parse_range;
 use super::progress::SimProgress;
 use super::simulate::{install_sigint, io, sigint_test_hook, write_outputs, INTERRUPTED};
-use crate::contact::scenario::Scenario;
+use crate::contact::scenario::{Override, Scenario};
 use crate::contact::simulate::Simulation;
 use crate::output::hub::summarise;
 use crate::output::mcap::{write_mcap, McapOptions};
@@ -125,13 +125,8 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     let mut cases = Vec::new();
     for road in &roads {
         for &v in &speeds {
-            let mut sets = a.set.clone();
-            sets.push(format!("speed_kmh={v}"));
             let road_name = match road {
-                Some(p) => {
-                    sets.push(format!("road={}", toml::Value::String(p.to_string_lossy().into_owned())));
-                    road_label(p)
-                }
+                Some(p) => road_label(p),
                 None => "scenario".to_string(),
             };
             let mut name = format!("{v:06.2}kmh");
@@ -139,14 +134,18 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                 name.push('_');
                 name.push_str(&road_name);
             }
-            let mut scenario = match &a.scenario {
-                Some(p) => Scenario::load(p, &sets),
-                None => Scenario::default_with(&sets),
-            }
-            .map_err(|e| Error::Usage(format!("sweep run {name}: {e}")))?;
+            // --set, then the run's speed and road (typed: they win over the file and --set).
+            let scenario = Override::parse_all(&a.set).and_then(|mut overrides| {
+                overrides.push(Override::typed("speed_kmh", toml::Value::Float(v)));
+                if let Some(p) = road {
+                    overrides.push(Override::typed("road", toml::Value::String(p.to_string_lossy().into_owned())));
+                }
+                Scenario::load_or_default(a.scenario.as_deref(), overrides)
+            });
+            let mut scenario = scenario.map_err(|e| Error::Usage(format!("sweep run {name}: {e}")))?;
             // An MCAP log per run needs surface frames, as in `simulate`.
-            if scenario.output.mcap.path_in(Path::new(".")).is_some() && scenario.output.frame_rate_hz <= 0.0 {
-                scenario.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(scenario.sample_rate_hz);
+            if scenario.output.mcap.path_in(Path::new(".")).is_some() {
+                scenario.frames_for_mcap();
             }
             cases.push(Case { name, speed_kmh: v, road: road_name, scenario });
         }

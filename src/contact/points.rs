@@ -31,6 +31,18 @@ pub struct ContactPoints {
     pub dofs: Vec<(usize, f64)>,
 }
 
+/// Every node's unit outward normal from the contact candidates (zero where a node is none).
+fn unit_normals(base: &ModalBase) -> Vec<[f64; 3]> {
+    let mut normal = vec![[0.0; 3]; base.nodes.len()];
+    for c in &base.contact {
+        let len = (c.normal[0] * c.normal[0] + c.normal[1] * c.normal[1] + c.normal[2] * c.normal[2]).sqrt();
+        if len > 0.0 {
+            normal[c.node] = [c.normal[0] / len, c.normal[1] / len, c.normal[2] / len];
+        }
+    }
+    normal
+}
+
 /// The y component of the unit outward normal `n` (the weight of a radial DOF in the vertical
 /// displacement); `None` for a zero normal.
 fn normal_y(n: &[f64; 3]) -> Option<f64> {
@@ -207,13 +219,7 @@ impl ContactPoints {
         let map = base.dof_map();
         let m = base.n_modes();
         let nc = self.len();
-        let mut normal = vec![[0.0; 3]; base.nodes.len()];
-        for c in &base.contact {
-            let len = (c.normal[0] * c.normal[0] + c.normal[1] * c.normal[1] + c.normal[2] * c.normal[2]).sqrt();
-            if len > 0.0 {
-                normal[c.node] = [c.normal[0] / len, c.normal[1] / len, c.normal[2] / len];
-            }
-        }
+        let normal = unit_normals(base);
         let mut out = [Mat::<f64>::zeros(nc, m), self.rows.clone(), Mat::<f64>::zeros(nc, m)];
         for (i, &node) in self.nodes.iter().enumerate() {
             for (d, kind) in [(0usize, DofKind::Ux), (2, DofKind::Uz)] {
@@ -241,13 +247,7 @@ impl ContactPoints {
         let map = base.dof_map();
         let m = base.n_modes();
         let nc = self.len();
-        let mut normal = vec![[0.0; 3]; base.nodes.len()];
-        for c in &base.contact {
-            let len = (c.normal[0] * c.normal[0] + c.normal[1] * c.normal[1] + c.normal[2] * c.normal[2]).sqrt();
-            if len > 0.0 {
-                normal[c.node] = [c.normal[0] / len, c.normal[1] / len, c.normal[2] / len];
-            }
-        }
+        let normal = unit_normals(base);
         let mut out = [Mat::<f64>::zeros(nc, m), Mat::<f64>::zeros(nc, m), Mat::<f64>::zeros(nc, m)];
         for (i, &node) in self.nodes.iter().enumerate() {
             let row = |k: DofKind| map[node][k.code() as usize];
@@ -287,7 +287,7 @@ impl ContactPoints {
     /// Each point's material angle θ (undeformed revolve, about +z from +x) and its tread line
     /// (points of one lateral position share a line), for transport through the patch.
     pub fn angles_and_lines(&self, base: &ModalBase) -> (Vec<f64>, Vec<usize>) {
-        let theta: Vec<f64> = self.nodes.iter().map(|&n| base.nodes_undeformed[n][1].atan2(base.nodes_undeformed[n][0])).collect();
+        let theta: Vec<f64> = self.nodes.iter().map(|&n| base.node_theta(n)).collect();
         let tol = 1e-6 * base.rolling_radius_m.max(1e-3);
         let mut zs: Vec<f64> = self.nodes.iter().map(|&n| base.nodes_undeformed[n][2]).collect();
         zs.sort_by(|a, b| a.total_cmp(b));

@@ -34,8 +34,7 @@ fn probe_row(base: &ModalBase, spec: &str) -> Result<Vec<(usize, f64)>, String> 
     }
     let map = base.dof_map();
     let get = |k: DofKind| map[node][k.code() as usize];
-    let p = base.nodes_undeformed[node];
-    let th = p[1].atan2(p[0]);
+    let th = base.node_theta(node);
     let (c, s) = (th.cos(), th.sin());
     let mut row = Vec::new();
     let mut add = |k: DofKind, w: f64| {

@@ -426,6 +426,17 @@ impl Override {
         Ok(Override { given: s.to_string(), key: parts.iter().map(|p| p.to_string()).collect(), value })
     }
 
+    /// A typed override, as a command-line flag gives one: the dotted key and its value (no
+    /// text to parse; messages quote it as `key=value`).
+    pub fn typed(key: &str, value: toml::Value) -> Override {
+        Override { given: format!("{key}={value}"), key: key.split('.').map(str::to_string).collect(), value }
+    }
+
+    /// Parse every `key=value` of a `--set` list.
+    pub fn parse_all(sets: &[String]) -> Result<Vec<Override>, ContactError> {
+        sets.iter().map(|s| Override::parse(s)).collect()
+    }
+
     /// The dotted key.
     pub fn dotted(&self) -> String {
         self.key.join(".")
@@ -464,6 +475,12 @@ impl Scenario {
     /// Parse a scenario from TOML text, apply overrides, validate the fields that need no
     /// model (the rest is checked when the run is prepared, before any time step).
     pub fn from_toml(text: &str, source: &Path, base_dir: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+        Scenario::from_toml_with(text, source, base_dir, Override::parse_all(sets)?)
+    }
+
+    /// As [`Scenario::from_toml`], with the overrides given as values (`--set` parsed, and the
+    /// typed flags of the CLI), applied in order.
+    pub fn from_toml_with(text: &str, source: &Path, base_dir: &Path, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
         let err = |message: String| ContactError::Scenario { path: source.to_path_buf(), message };
         let mut table: toml::Table = toml::from_str(text).map_err(|e| {
             err(match e.span() {
@@ -487,7 +504,6 @@ impl Scenario {
                 table.insert(key.to_string(), defaults[key].clone());
             }
         }
-        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s)).collect::<Result<_, _>>()?;
         let base_table = table.clone();
         for o in &overrides {
             o.apply(&mut table)?;
@@ -544,15 +560,41 @@ impl Scenario {
 
     /// The embedded default, with overrides.
     pub fn default_with(sets: &[String]) -> Result<Scenario, ContactError> {
-        Scenario::from_toml(DEFAULT_SCENARIO, Path::new("<default scenario>"), Path::new("."), sets)
+        Scenario::default_with_overrides(Override::parse_all(sets)?)
+    }
+
+    /// The embedded default, with overrides given as values.
+    pub fn default_with_overrides(overrides: Vec<Override>) -> Result<Scenario, ContactError> {
+        Scenario::from_toml_with(DEFAULT_SCENARIO, Path::new("<default scenario>"), Path::new("."), overrides)
     }
 
     /// Read a scenario file.
     pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+        Scenario::load_with_overrides(path, Override::parse_all(sets)?)
+    }
+
+    /// Read a scenario file, with overrides given as values.
+    pub fn load_with_overrides(path: &Path, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
         let text = crate::input::read_text(path, crate::input::MAX_TOML_BYTES)
             .map_err(|e| ContactError::Scenario { path: path.to_path_buf(), message: e.to_string() })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Scenario::from_toml(&text, path, &dir, sets)
+        Scenario::from_toml_with(&text, path, &dir, overrides)
+    }
+
+    /// [`Scenario::load_with_overrides`] for a file, else the embedded default.
+    pub fn load_or_default(path: Option<&Path>, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
+        match path {
+            Some(p) => Scenario::load_with_overrides(p, overrides),
+            None => Scenario::default_with_overrides(overrides),
+        }
+    }
+
+    /// A run that writes an MCAP log needs surface frames: without a frame rate of its own
+    /// the scenario gets the log's default (at most the sample rate).
+    pub fn frames_for_mcap(&mut self) {
+        if self.output.frame_rate_hz <= 0.0 {
+            self.output.frame_rate_hz = crate::output::mcap::DEFAULT_FRAME_RATE_HZ.min(self.sample_rate_hz);
+        }
     }
 
     fn field(&self, field: &str, message: String) -> ContactError {

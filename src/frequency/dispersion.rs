@@ -137,7 +137,7 @@ pub fn dispersion_map(
                 for j in 0..=half {
                     acc += hf[(idx(j, dir), 0)] * twiddle[n][j] * taper[j];
                 }
-                20.0 * (acc.norm() / wsum).max(1e-300).log10()
+                crate::units::amplitude_db(acc.norm() / wsum, 1e-300)
             })
             .collect()
     };

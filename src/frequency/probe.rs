@@ -62,10 +62,10 @@ impl Direction {
     }
 }
 
-/// In-plane angle θ = atan2(y, x) of a node of the undeformed revolve, in [0, 2π).
+/// In-plane angle θ = atan2(y, x) of a node of the undeformed revolve, in [0, 2π)
+/// ([`ModalBase::node_theta`]).
 pub fn node_theta(base: &ModalBase, node: usize) -> f64 {
-    let p = base.nodes_undeformed[node];
-    p[1].atan2(p[0]).rem_euclid(crate::units::TWO_PI)
+    base.node_theta(node)
 }
 
 /// One response or excitation probe.

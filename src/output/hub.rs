@@ -411,7 +411,7 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f
     };
     let fmax = 5000.0f64.min(fs / 2.0);
     let db = |p: &Psd| -> Vec<(f64, f64)> {
-        p.frequency_hz.iter().zip(&p.density).filter(|(f, _)| **f > 0.0 && **f <= fmax).map(|(f, d)| (*f, 10.0 * d.max(1e-30).log10())).collect()
+        p.frequency_hz.iter().zip(&p.density).filter(|(f, _)| **f > 0.0 && **f <= fmax).map(|(f, d)| (*f, crate::units::power_db(*d, 1e-30))).collect()
     };
     let how = format!("Welch, Hann, {} × {} samples, Δf = {:.2} Hz", pz.segments, pz.segment_len, pz.resolution_hz);
     psd_plot(
@@ -440,7 +440,7 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f
                 .iter()
                 .zip(&o.amplitude)
                 .filter(|(q, _)| **q > 0.0 && **q <= qmax)
-                .map(|(q, a)| (*q, 20.0 * a.max(1e-9).log10()))
+                .map(|(q, a)| (*q, crate::units::amplitude_db(*a, 1e-9)))
                 .collect();
             let (lo, hi) = pts.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.1), b.max(p.1)));
             if lo.is_finite() {

@@ -197,7 +197,7 @@ pub fn third_octave_levels(psd: &Psd) -> Vec<BandLevel> {
     let f_max = psd.frequency_hz.last().copied().unwrap_or(0.0);
     bands_for(psd.resolution_hz, f_max)
         .into_iter()
-        .map(|b| BandLevel { band: b, level_db: 10.0 * band_power(psd, b.lower_hz, b.upper_hz).max(1e-30).log10() })
+        .map(|b| BandLevel { band: b, level_db: crate::units::power_db(band_power(psd, b.lower_hz, b.upper_hz), 1e-30) })
         .collect()
 }
 

@@ -15,36 +15,13 @@ pub struct PlotData<'a> {
     pub psd_g: &'a [f64],
 }
 
-/// Register a system TTF for PNG text (plotters' ab_glyph backend needs one).
-fn register_font() -> Result<(), String> {
-    use std::sync::OnceLock;
-    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
-    DONE.get_or_init(|| {
-        let candidates = [
-            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/TTF/DejaVuSans.ttf",
-            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-        ];
-        for c in candidates {
-            if let Ok(bytes) = std::fs::read(c) {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                return plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
-                    .map_err(|_| format!("could not load font {c}"));
-            }
-        }
-        Err("plots need a TrueType font for their labels: install the package fonts-dejavu-core".into())
-    })
-    .clone()
-}
-
 /// Draw to `path` (`.svg` or `.png`).
 pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let err = |m: String| RoadError::file(path, m);
     match ext.as_str() {
         "svg" => {
-            register_font().map_err(err)?;
+            crate::output::plot::ensure_font().map_err(err)?;
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, (900, 700)).into_drawing_area();
@@ -54,7 +31,7 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
             crate::fsutil::atomic_write(path, svg.as_bytes()).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
         }
         "png" => {
-            register_font().map_err(err)?;
+            crate::output::plot::ensure_font().map_err(err)?;
             // drawn and encoded in memory; the bytes then go through atomic_write
             let size = (900u32, 700u32);
             let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
