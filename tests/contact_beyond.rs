@@ -153,6 +153,23 @@ fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
     }
 }
 
+/// The contact-resonance warning: the default run's resonance (2122 Hz) lies inside the kept
+/// modes (3586 Hz) but above what its road carries at 60 km/h (5 mm spacing: 1667 Hz), so it
+/// does not warn; the 1 mm bump at 30 km/h carries up to 4167 Hz and does.
+#[test]
+fn the_contact_resonance_warns_only_where_the_road_can_drive_it() {
+    let warned = |s: &rolltyre::contact::simulate::Simulation| s.warnings.iter().any(|w| w.contains("contact resonance"));
+    let d = sim(&["duration_s=0.001"]);
+    let road_hz = rolltyre::contact::stability::road_excitation_limit_hz(d.speed_m_per_s, d.road.spacing_m());
+    eprintln!("default: resonance {:.0} Hz, kept modes to {:.0} Hz, road to {road_hz:.0} Hz", d.stability.contact_resonance_hz, d.highest_frequency_hz);
+    assert!(d.stability.contact_resonance_hz < d.highest_frequency_hz && d.stability.contact_resonance_hz > road_hz, "the default case is not the one described");
+    assert!(!warned(&d), "the default run warns: {:?}", d.warnings);
+    let b = sim(&["duration_s=0.001", "speed_kmh=30", BUMP]);
+    let road_hz = rolltyre::contact::stability::road_excitation_limit_hz(b.speed_m_per_s, b.road.spacing_m());
+    eprintln!("1 mm bump at 30 km/h: resonance {:.0} Hz, road to {road_hz:.0} Hz", b.stability.contact_resonance_hz);
+    assert!(warned(&b), "the bump at 30 km/h should warn (resonance {:.0} Hz, road to {road_hz:.0} Hz): {:?}", b.stability.contact_resonance_hz, b.warnings);
+}
+
 #[test]
 fn a_penalty_beyond_the_stability_bound_is_refused_and_the_bound_is_where_the_step_chatters() {
     let s = sim(&["duration_s=0.001"]);

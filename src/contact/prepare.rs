@@ -445,9 +445,13 @@ impl Simulation {
                 ));
             }
         }
-        if resonance < fmax {
+        // The road excites up to its profile's Nyquist wavenumber at this speed: a resonance above
+        // that and above the kept modes is not driven (the default run: 2122 Hz against a road that
+        // carries up to 1667 Hz), one below both shapes the response.
+        let road_hz = stability::road_excitation_limit_hz(v, road.spacing_m());
+        if resonance < fmax && resonance < road_hz {
             warnings.push(format!(
-                "the contact resonance (the penalty on the tyre's apparent mass, about {resonance:.0} Hz) lies inside the kept modes (up to {fmax:.0} Hz): the penalty stiffness shapes the response there"
+                "the contact resonance (the penalty on the tyre's apparent mass, about {resonance:.0} Hz) lies inside the kept modes (up to {fmax:.0} Hz) and below what the road carries at this speed ({road_hz:.0} Hz): the penalty stiffness shapes the response there"
             ));
         }
         let stability = Stability { rho_normal: rho_n, rho_tangential: rho_t, contact_resonance_hz: resonance };

@@ -55,6 +55,16 @@ pub fn rho(k: &[f64], h_nyquist: &Mat<f64>) -> f64 {
     2.0 * lmax
 }
 
+/// The highest frequency a road sampled every `spacing_m` can put into a tyre rolling at
+/// `speed_m_per_s`: its Nyquist wavenumber 1/(2Δs) times the speed, Hz (unbounded at rest).
+pub fn road_excitation_limit_hz(speed_m_per_s: f64, spacing_m: f64) -> f64 {
+    if spacing_m > 0.0 {
+        speed_m_per_s / (2.0 * spacing_m)
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// The contact resonance of a penalty spring with ratio ρ at step Δt, Hz.
 pub fn contact_resonance_hz(rho: f64, dt_s: f64) -> f64 {
     (6.0 * rho).sqrt() / (std::f64::consts::TAU * dt_s)
