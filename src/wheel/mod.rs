@@ -98,6 +98,18 @@ impl FieldError {
             Err(FieldError::new(field, message))
         }
     }
+
+    /// The times of a time table (a torque table, a prescribed hub motion): finite and
+    /// strictly increasing, else `field`'s error naming the first entry that is not.
+    pub fn require_times(field: &str, t_s: &[f64]) -> Result<(), FieldError> {
+        if let Some(k) = t_s.iter().position(|t| !t.is_finite()) {
+            return Err(FieldError::new(field, format!("entry {k}: t_s = {} must be finite", t_s[k])));
+        }
+        match (1..t_s.len()).find(|&k| !(t_s[k] > t_s[k - 1])) {
+            Some(k) => Err(FieldError::new(field, format!("t_s must increase strictly: entry {k} ({} s) is not after entry {} ({} s)", t_s[k], k - 1, t_s[k - 1]))),
+            None => Ok(()),
+        }
+    }
 }
 
 /// How the rim's spin is set.

@@ -96,11 +96,8 @@ impl HubMotion {
     pub fn new(spec: &PrescribedSpec, duration_s: f64) -> Result<HubMotion, FieldError> {
         let t = &spec.t_s;
         FieldError::require(t.len() >= 2, "hub.t_s", format!("needs at least 2 times, got {}", t.len()))?;
-        FieldError::require(t.iter().all(|v| v.is_finite()), "hub.t_s", "must be finite numbers".into())?;
+        FieldError::require_times("hub.t_s", t)?;
         FieldError::require(t[0] == 0.0, "hub.t_s", format!("must start at 0 (the static state), got {}", t[0]))?;
-        if let Some(i) = (1..t.len()).find(|&i| !(t[i] > t[i - 1])) {
-            return Err(FieldError::new("hub.t_s", format!("must increase strictly: entry {i} ({}) after {}", t[i], t[i - 1])));
-        }
         FieldError::require(
             *t.last().unwrap() >= duration_s,
             "hub.t_s",

@@ -63,13 +63,11 @@ impl TorqueSpec {
             TorqueSpec::Constant(t) => FieldError::require(t.is_finite(), F, format!("must be a finite number, got {t}")),
             TorqueSpec::Table { t_s, torque_nm } => {
                 FieldError::require(!t_s.is_empty() && t_s.len() == torque_nm.len(), F, format!("the table needs t_s and torque_nm of the same length (≥ 1), got {} and {}", t_s.len(), torque_nm.len()))?;
-                for (k, (t, q)) in t_s.iter().zip(torque_nm).enumerate() {
-                    FieldError::require(t.is_finite() && q.is_finite(), F, format!("entry {k}: t_s = {t}, torque_nm = {q} must be finite"))?;
-                    if k > 0 {
-                        FieldError::require(*t > t_s[k - 1], F, format!("t_s must increase: entry {k} ({t} s) is not after entry {} ({} s)", k - 1, t_s[k - 1]))?;
-                    }
+                FieldError::require_times(F, t_s)?;
+                match torque_nm.iter().position(|q| !q.is_finite()) {
+                    Some(k) => Err(FieldError::new(F, format!("entry {k}: torque_nm = {} must be finite", torque_nm[k]))),
+                    None => Ok(()),
                 }
-                Ok(())
             }
         }
     }
