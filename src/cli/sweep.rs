@@ -136,7 +136,10 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             }
             // --set, then the run's speed and road (typed: they win over the file and --set).
             let scenario = Override::parse_all(&a.set).and_then(|mut overrides| {
-                overrides.push(Override::typed("speed_kmh", toml::Value::Float(v)));
+                // A whole number stays an integer, as `--set speed_kmh=30` gives it: the run's
+                // scenario text, and with it the sweep's plan id, match those of earlier versions.
+                let speed = if v.fract() == 0.0 && v.abs() < 1e15 { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
+                overrides.push(Override::typed("speed_kmh", speed));
                 if let Some(p) = road {
                     overrides.push(Override::typed("road", toml::Value::String(p.to_string_lossy().into_owned())));
                 }
