@@ -258,23 +258,21 @@ impl General {
         br.commit(&self.u_end, &self.rc, f, &self.frames_t, &self.ft, dt_s);
     }
 
-    /// After [`General::commit`]: the moment about the hub's axis (+z of e1) of the road's
-    /// forces on the tyre, on the points' deformed positions `p_i = X_i + u_i` at the step's
-    /// end: `Σ_i (p_x f_y − p_y f_x)`, N·m (the free wheel's driving moment).
-    pub fn moment_z(&self, x_m: &[f64], y_m: &[f64]) -> f64 {
+    /// The first-order part of the road's moment about the hub's axis (+z of e1): the forces
+    /// on the points' reference positions `(x_m, y_m)`, `Σ_i (X_i f_y − Y_i f_x)`, N·m. With
+    /// [`General::moment_z_on_displacements`] it makes the moment on the deformed tread, the
+    /// free wheel's driving moment.
+    pub fn moment_z_reference(&self, x_m: &[f64], y_m: &[f64]) -> f64 {
         let nc = x_m.len();
         (0..nc)
             .map(|i| {
                 let f = self.cart(&self.fcart, nc, i);
-                let u = self.cart(&self.ucart, nc, i);
-                let px = x_m[i] + self.rc[i][0] + u[0];
-                let py = y_m[i] + self.rc[i][1] + u[1];
-                px * f[1] - py * f[0]
+                x_m[i] * f[1] - y_m[i] * f[0]
             })
             .sum()
     }
 
-    /// After [`General::commit`]: the second-order part of [`General::moment_z`], the moment
+    /// After [`General::commit`]: the second-order part of the road's moment, the moment
     /// of the road's forces on the points' displacements alone, `Σ_i (u_x f_y − u_y f_x)`,
     /// N·m. A linear model's rim reactions balance the forces on the reference geometry
     /// (`Σ X × f`); the forces act on the deformed tread, and this is what the carcass's

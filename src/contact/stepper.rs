@@ -210,7 +210,7 @@ impl<'a> Stepper<'a> {
                 // its advance to the next step under the tyre's moment on the rim (the rim
                 // reactions' Mz with the second-order moment; the road's moment on the
                 // deformed tread where a base has no rim rows).
-                let m_z = gen.moment_z(&sim.points.x_m, &sim.points.y_m);
+                let m_z = gen.moment_z_reference(&sim.points.x_m, &sim.points.y_m) + m_second;
                 let m_rim = if sim.rim_rows.is_empty() { m_z } else { w[5] };
                 let r = sim.base.rolling_radius_m;
                 let v = sim.speed_m_per_s;

@@ -60,7 +60,7 @@ impl Patch {
             .contact
             .iter()
             .filter_map(|c| {
-                let th = super::probe::node_theta(base, c.node);
+                let th = base.node_theta(c.node);
                 let d = (th - centre_theta_rad + PI).rem_euclid(2.0 * PI) - PI;
                 (d.abs() <= half_width_rad * (1.0 + 1e-12) + 1e-12).then_some((d, c.node, c.normal))
             })

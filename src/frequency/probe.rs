@@ -51,7 +51,7 @@ impl Direction {
 
     /// The unit vector of this direction at `node` (e1 components).
     pub fn unit_vector(self, base: &ModalBase, node: usize) -> [f64; 3] {
-        let theta = node_theta(base, node);
+        let theta = base.node_theta(node);
         match self {
             Direction::Radial => [theta.cos(), theta.sin(), 0.0],
             Direction::Tangential => [-theta.sin(), theta.cos(), 0.0],
@@ -60,12 +60,6 @@ impl Direction {
             Direction::Y => [0.0, 1.0, 0.0],
         }
     }
-}
-
-/// In-plane angle θ = atan2(y, x) of a node of the undeformed revolve, in [0, 2π)
-/// ([`ModalBase::node_theta`]).
-pub fn node_theta(base: &ModalBase, node: usize) -> f64 {
-    base.node_theta(node)
 }
 
 /// One response or excitation probe.
@@ -98,7 +92,7 @@ impl Probe {
             }
         }
         if let Some(r) = row(DofKind::Radial) {
-            let th = node_theta(base, node);
+            let th = base.node_theta(node);
             let w = d[0] * th.cos() + d[1] * th.sin();
             if w.abs() > 1e-12 {
                 weights.push((r, w));

@@ -348,13 +348,13 @@ impl ModalBase {
         self.dofs.iter().position(|d| d.node == node && d.kind == kind)
     }
 
-    /// Per node, the row of each DOF kind (indexed by [`DofKind::code`]).
     /// In-plane angle θ = atan2(y, x) of a node of the undeformed revolve, in [0, 2π).
     pub fn node_theta(&self, node: usize) -> f64 {
         let p = self.nodes_undeformed[node];
         p[1].atan2(p[0]).rem_euclid(crate::units::TWO_PI)
     }
 
+    /// Per node, the row of each DOF kind (indexed by [`DofKind::code`]).
     pub fn dof_map(&self) -> Vec<[Option<usize>; 7]> {
         let mut map = vec![[None; 7]; self.nodes.len()];
         for (row, d) in self.dofs.iter().enumerate() {
