@@ -5,14 +5,14 @@
 //! line per case, with the real-time factor by wall clock and by the thread's CPU time (the
 //! second is the honest figure on a shared machine).
 //!
-//! 3D base (issue 7): `ROLLTYRE_BENCH_BASE=tyre.npz` (a CalculiX import, e.g. the graded torus
+//! 3D base: `ROLLTYRE_BENCH_BASE=tyre.npz` (a CalculiX import, e.g. the graded torus
 //! of the README) runs instead the modal path on that base with an exact contact patch
 //! (`ROLLTYRE_BENCH_PATCH`, default `40x10`), truncated to each of `ROLLTYRE_BENCH_MODES`
 //! (default 100,300; sizes above the base's count are skipped), 2 % modal damping, 60 km/h,
 //! 3 kN over the default ISO 8608 class C road, `ROLLTYRE_BENCH_DURATION` s (default 0.2 s),
 //! the sample rate 2.5 × the highest kept frequency (at least 20 kHz). Without the variable,
 //! or when the file is absent, these cases are skipped with a note.
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::Simulation;
 
 fn main() {

@@ -1,5 +1,5 @@
 //! Receptance of a 40 × 40 contact sub-block at 4096 frequencies: direct solve vs pole–residue,
-//! 100 and 300 modes, one and two threads (issue 3).
+//! 100 and 300 modes, one and two threads.
 //!
 //! Run: `cargo bench --bench frequency`. Set `ROLLTYRE_BENCH_QUICK=1` to time the direct
 //! method at 300 modes on 512 of the 4096 frequencies (reported per 4096 by scaling).

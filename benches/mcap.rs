@@ -2,7 +2,7 @@
 //! messages/s) and the slowdown of a run with full logging (CSV + MCAP, tyre surface at 500
 //! frames/s) against CSV only, on the default scenario (ring on foundation, 100 modes,
 //! 41 contact points, 20 kHz, 1 s over ISO 8608 class C). Prints one line per figure.
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::Simulation;
 use rolltyre::output::hub::write_hub_csv;
 use rolltyre::output::mcap::{write_mcap, write_mcap_to, McapOptions};
@@ -31,7 +31,7 @@ fn main() {
     let run_s = t0.elapsed().as_secs_f64();
     write_hub_csv(&dir.join("hub.csv"), &out.records).unwrap();
     let t1 = std::time::Instant::now();
-    let st = write_mcap(&dir.join("run.mcap"), &sim, &out, &opts).unwrap();
+    let st = write_mcap(&dir.join("run.mcap"), &sim.result(&out), &opts).unwrap();
     let mcap_file_s = t1.elapsed().as_secs_f64();
     let full = t0.elapsed().as_secs_f64();
 
@@ -39,7 +39,7 @@ fn main() {
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let t = std::time::Instant::now();
-        let s = write_mcap_to(std::io::Cursor::new(Vec::with_capacity(st.bytes as usize)), &sim, &out, &opts).unwrap();
+        let s = write_mcap_to(std::io::Cursor::new(Vec::with_capacity(st.bytes as usize)), &sim.result(&out), &opts).unwrap();
         best = best.min(t.elapsed().as_secs_f64());
         assert_eq!(s.messages, st.messages);
     }

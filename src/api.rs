@@ -1,5 +1,6 @@
 //! One-call entry points for programs that embed the simulator (the Python package in
-//! `python/`, notebooks, cluster workers): a scenario in, the run's output and summary out.
+//! `python/`, notebooks, cluster workers), beside the CLI over the whole pipeline: a scenario
+//! in, the run's output and summary out.
 //!
 //! This is deliberately a small surface over the stages: a scenario is parsed exactly as the
 //! CLI parses it (a file or the embedded default, with `--set`-style overrides), so new
@@ -7,7 +8,7 @@
 //! the run and summarises it as `summary.json` does. Errors are the crate's [`Error`], with the
 //! CLI's one-line messages and exit-code classes ([`Error::exit_code`]).
 
-use crate::contact::scenario::{Scenario, DEFAULT_SCENARIO};
+use crate::scenario::params::{Scenario, DEFAULT_SCENARIO};
 use crate::contact::simulate::{RunOutput, Simulation};
 use crate::frequency::{contact_node, parse_probe_spec, probe_rows, Direction, DirectReceptance, Poles, Probe};
 use crate::modal_base::{load_model, Damping, ModalBase};
@@ -50,13 +51,13 @@ pub fn load_scenario(path: Option<&Path>, remove: &[String], sets: &[String]) ->
     }
     let (text, source, dir) = match path {
         Some(p) => {
-            let text = crate::input::read_text(p, crate::input::MAX_TOML_BYTES)
-                .map_err(|e| crate::contact::ContactError::Scenario { path: p.to_path_buf(), message: e.to_string() })?;
+            let text = crate::files::limits::read_text(p, crate::files::limits::MAX_TOML_BYTES)
+                .map_err(|e| crate::scenario::params::ScenarioError::File { path: p.to_path_buf(), message: e.to_string() })?;
             (text, p.to_path_buf(), p.parent().map(Path::to_path_buf).unwrap_or_default())
         }
         None => (DEFAULT_SCENARIO.to_string(), "<default scenario>".into(), ".".into()),
     };
-    let bad = |message: String| Error::from(crate::contact::ContactError::Scenario { path: source.clone(), message });
+    let bad = |message: String| Error::from(crate::scenario::params::ScenarioError::File { path: source.clone(), message });
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| bad(e.message().trim().to_string()))?;
     fn remove_key(t: &mut toml::Table, parts: &[&str]) {
         match parts {
@@ -107,7 +108,7 @@ pub fn run_scenario(scenario: Scenario, interrupt: Option<&AtomicBool>, progress
     }
     let sim = Simulation::prepare(scenario)?;
     let (output, failure) = sim.run_partial(interrupt, progress);
-    let summary = summarise(&sim, &output);
+    let summary = summarise(&sim.result(&output));
     Ok(Completed {
         summary,
         failure,

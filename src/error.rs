@@ -16,6 +16,8 @@ pub enum Error {
     #[error(transparent)]
     Output(#[from] crate::output::OutputError),
     #[error(transparent)]
+    Scenario(#[from] crate::scenario::params::ScenarioError),
+    #[error(transparent)]
     Contact(#[from] crate::contact::ContactError),
     #[error(transparent)]
     Frequency(#[from] crate::frequency::FrequencyError),

@@ -9,7 +9,7 @@
 //!   every output it finished is already renamed into place. The handler prints one line and
 //!   ends the process at once (`_exit(130)`, async-signal-safe), even inside a long solver call.
 //! * [`Mode::Poll`]: the work keeps partial results worth writing (the simulate / sweep time
-//!   loop) or a file is being written ([`crate::fsutil::atomic_write_with`] switches to it for
+//!   loop) or a file is being written ([`crate::files::atomic::atomic_write_with`] switches to it for
 //!   its duration). The handler only counts the signal; the work polls [`signals`] or
 //!   [`requested`] at fixed points and stops there. An atomic write that sees a signal arrive
 //!   during it removes its temporary file and fails with [`Interrupted`], so no file is left

@@ -1,4 +1,6 @@
-//! Thin wrappers over faer for the few dense factorisations the pipeline needs.
+//! Thin wrappers over faer for the few dense factorisations the pipeline needs: the symmetric
+//! and generalised symmetric eigen-solves `K φ = λ M φ` of modal_base, rotation and frequency,
+//! depending on no stage.
 //!
 //! Contract violations (mismatched shapes) are `#[track_caller]` asserts; numerical failure
 //! (a mass matrix that is not positive definite, an eigen-solver that does not converge) is a

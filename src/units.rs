@@ -1,4 +1,5 @@
-//! Unit conversions and sign conventions, in one place.
+//! Unit conversions and sign conventions, in one place, for every stage (Ω = −v / r,
+//! e1 → ISO 8855, Hz ↔ rad/s, dB).
 //!
 //! Everything inside the crate is SI. These functions are the only places where Hz, km/h or
 //! axis permutations are converted.

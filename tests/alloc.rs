@@ -3,7 +3,7 @@
 //! and the Green's-function paths, frictionless and with road normals, friction and a free wheel.
 //! Preparation and the first step may allocate (scratch, the first factorisations).
 
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::Simulation;
 use rolltyre::contact::stepper::Stepper;
 use std::alloc::{GlobalAlloc, Layout, System};

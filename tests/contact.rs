@@ -5,7 +5,7 @@ use crate::util::{self, TempDir};
 use faer::{c64, Mat};
 use rolltyre::contact::foh::FohModal;
 use rolltyre::contact::newton::Newton;
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::{HubRecord, Simulation};
 use rolltyre::contact::{ContactPoints, PenaltyLaw};
 use rolltyre::modal_base::{load_model, Damping, DofKind};

@@ -2,7 +2,7 @@
 //! slip, the prescribed wheel spin, the step's stability bound and the penalty per unit area.
 
 use crate::util::{self, TempDir};
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::{HubRecord, Simulation};
 
 fn sim(sets: &[&str]) -> Simulation {

@@ -293,7 +293,9 @@ fn steady_for(kappa: f64, drift_of_fz: f64, duration_s: f64) -> Steady {
 /// and the carcass's displacement difference, `δq_i = δq_j − δκ Δs_ij/(1 + κ)² + δu_x,i − δu_x,j`
 /// (`δq = 0` entering the patch); a sticking element gives `δF_t = −k_t δq`, a sliding one
 /// `δF_t = μ δF_n` along its sliding direction; `δF_n = −k_n δu_y` (level road). One linear
-/// system, solved here, with the stick/slip state of the free-rolling run's last step. A
+/// system, solved here, on the free-rolling run's patch with the stick/slip state of the last
+/// step of each run of the difference (the same set in both, or the range between the two
+/// sets' slopes, which bounds the secant where a point switches within ±δκ). A
 /// *uniform* carcass shift (the belt turning on its foundation) cancels in `u_x,i − u_x,j`: in
 /// the steady state the carcass's compliance to a uniform longitudinal load is not in series
 /// with the brush — it sets the relaxation length `σ = C_κ / k_cx` instead (printed, with the
@@ -304,9 +306,11 @@ fn steady_for(kappa: f64, drift_of_fz: f64, duration_s: f64) -> Steady {
 /// changing within ±δκ), and the steady state: the two runs of the difference are steady to
 /// 5e-4 Fz (1.8 N), which bounds the slope's error by 2 × 1.8 N / 2δκ = 1.7 % of it. The
 /// tolerance, 5 %, leaves room for a point switching between stick and slip within ±δκ.
-/// Measured (ring, 3.5 kN, 2026-12-17): κ0 = −1.117 %, 7 of 18 points sliding, slope 2.727e5 N
-/// against 2.664e5 N (+2.3 %); the rigid-carcass brush gives 1.52e6 N, the compliant carcass with
-/// full stick 3.82e5 N: the carcass and the sliding, not the tread, set this tyre's slope.
+/// Measured (ring, 3.5 kN, 2026-12-17): κ0 = −1.117 %, 7 of 18 points sliding in both runs,
+/// slope 2.727e5 N against 2.664e5 / 2.660e5 N (+2.4 %); the rigid-carcass brush gives 1.52e6 N,
+/// the compliant carcass with full stick 3.81e5 N: the carcass and the sliding, not the tread,
+/// set this tyre's slope. One point more sliding lowers the estimate by about 15 %, which is why
+/// the sets are taken from the runs of the difference, not from a third run.
 #[test]
 fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
     let t0 = std::time::Instant::now();
@@ -346,10 +350,12 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
     let a = 0.5 * free.length_m;
     let g = (1.0 + kappa0).powi(2);
     let c_brush = 2.0 * (kt / ds) * a * a / g;
-    let slide: Vec<bool> = act.iter().map(|&i| free.ft_last[i].abs() >= mu * free.fn_last[i] * (1.0 - 1e-9)).collect();
+    // The sliding points of a run's last step, over the free-rolling patch.
+    let sliding = |st: &Steady| -> Vec<bool> { act.iter().map(|&i| st.ft_last[i].abs() >= mu * st.fn_last[i] * (1.0 - 1e-9)).collect() };
     let c = rotating_static_compliance(&sim);
     // Unknowns [δF_t (na); δF_n (na)] per unit δκ; point p = act[p], upstream neighbour i + 1.
-    let linear = |carcass: bool, with_slip: bool| -> f64 {
+    let linear = |carcass: bool, slipping: Option<&Steady>| -> f64 {
+        let slide = slipping.map(sliding);
         let n = 2 * na;
         let mut m = vec![0.0; n * n];
         let mut b = vec![0.0; n];
@@ -362,8 +368,8 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
                 m[(na + p) * n + na + q] += kn * cc(1, 1, i, jj);
             }
             m[p * n + p] += 1.0;
-            if with_slip && slide[p] {
-                m[p * n + na + p] -= mu * free.ft_last[i].signum();
+            if let (Some(st), Some(true)) = (slipping, slide.as_ref().map(|s| s[p])) {
+                m[p * n + na + p] -= mu * st.ft_last[i].signum();
                 continue;
             }
             if p + 1 < na {
@@ -378,22 +384,32 @@ fn the_slip_stiffness_is_the_brush_model_on_the_compliant_carcass() {
         gauss(m, n, &mut b);
         b[..na].iter().sum()
     };
-    let c_points = linear(false, false);
-    let c_stick = linear(true, false);
-    let c_model = linear(true, true);
+    let c_points = linear(false, None);
+    let c_stick = linear(true, None);
+    // The linear model holds a stick/slip set. Where a point switches between the runs at
+    // κ0 − δκ and κ0 + δκ, Fx(κ) is piecewise linear between them and the secant lies
+    // between the slopes of the two sets: the estimate is that range.
+    let (set_m, set_p) = (sliding(&sm), sliding(&sp));
+    let (c_m, c_p) = (linear(true, Some(&sm)), linear(true, Some(&sp)));
+    let (c_lo, c_hi) = (c_m.min(c_p), c_m.max(c_p));
+    let c_model = 0.5 * (c_lo + c_hi);
+    let count = |s: &[bool]| s.iter().filter(|&&x| x).count();
     let sum_cxx: f64 = act.iter().flat_map(|&i| act.iter().map(move |&j| (i, j))).map(|(i, j)| c[0][0][i * nc + j]).sum();
     let k_cx = (na * na) as f64 / sum_cxx;
     let c_series = 1.0 / (1.0 / c_brush + 1.0 / (k_cx * a));
-    let rel = slope / c_model - 1.0;
     eprintln!(
-        "slip stiffness: run {slope:.0} N; brush 2c_p a² {c_brush:.0} N (2a = {:.4} m, {na} points, {} sliding), on the points {c_points:.0} N, with the carcass (all stick) {c_stick:.0} N, with the carcass and the sliding points {c_model:.0} N; ratio run / that {:.4}; series 1/(1/C + 1/(k_cx a)) {c_series:.0} N (k_cx {k_cx:.3e} N/m, relaxation length σ = C/k_cx {:.3} m); {:.1} s",
+        "slip stiffness: run {slope:.0} N; brush 2c_p a² {c_brush:.0} N (2a = {:.4} m, {na} points, {} / {} sliding at κ0 ∓ δκ), on the points {c_points:.0} N, with the carcass (all stick) {c_stick:.0} N, with the carcass and the sliding points {c_m:.0} / {c_p:.0} N; ratio run / their mean {:.4}; series 1/(1/C + 1/(k_cx a)) {c_series:.0} N (k_cx {k_cx:.3e} N/m, relaxation length σ = C/k_cx {:.3} m); {:.1} s",
         free.length_m,
-        slide.iter().filter(|&&x| x).count(),
+        count(&set_m),
+        count(&set_p),
         slope / c_model,
         c_model / k_cx,
         t0.elapsed().as_secs_f64()
     );
-    assert!(rel.abs() < 0.05, "slip stiffness: got {slope:.0} N, expected {c_model:.0} N (the brush on the compliant carcass, sliding points held): {:+.2} %", 100.0 * rel);
+    assert!(
+        slope > 0.95 * c_lo && slope < 1.05 * c_hi,
+        "slip stiffness: got {slope:.0} N, expected {c_lo:.0}…{c_hi:.0} N (the brush on the compliant carcass, the sliding points of the runs at κ0 ∓ δκ held) to 5 %"
+    );
 }
 
 /// **Cleat 10 × 20 mm at 30 km/h** (3.5 kN, road normals, μ = 1, free rolling): the

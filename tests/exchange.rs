@@ -1,4 +1,4 @@
-//! Output formats of issue 21: the hub wrench as RPC III, UFF 58 and TYDEX files, each read
+//! Exchange formats: the hub wrench as RPC III, UFF 58 and TYDEX files, each read
 //! back by a reader that is not ours; the Foxglove layout checked against foxglove-sdk's
 //! schema; the NVH spectra of the summary and their plots.
 

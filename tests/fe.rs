@@ -1,4 +1,4 @@
-//! CalculiX: generate → ccx → import on coarse tori, and the 3D base downstream (issue 7).
+//! CalculiX: generate → ccx → import on coarse tori, and the 3D base downstream.
 //!
 //! The ccx jobs run once per test binary (shared fixtures); without `ccx` the tests skip,
 //! except under CI, where they fail.

@@ -1,4 +1,4 @@
-//! Graded tori (issue 7, the 40 × 10 contact patch): a mesh refined about the contact point
+//! Graded tori (the 40 × 10 contact patch): a mesh refined about the contact point
 //! and the tread centre must give the uniform mesh's modes, classes and Campbell splits, and
 //! `contact.patch` must pick an exact circumferential × lateral patch on it.
 

@@ -274,18 +274,18 @@ fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping(
     assert!((p_conv - p_damp - p_turn).abs() < 1e-4 * p_damp, "Ω ΣF·∂u/∂θ {p_conv} W vs damping {p_damp} W + Ω Σ(u×F) {p_turn} W");
 }
 
-/// Open finding (issue 15): this balance does not yet hold to 1e-3. Free rolling, 30 km/h,
+/// Open finding: this balance does not yet hold to 1e-3. Free rolling, 30 km/h,
 /// μ = 1, default damping (α = 750 /s), 1.2 s, means over the last 0.3 s (2026-12-17):
 /// power in −vΣF_x = 346.15 W against damping 281.79 W + sliding 67.83 W (gap −1.0 %).
 /// It was −56 % before the second-order axle moment and −17.5 % before the model's ∂u/∂θ in
 /// the brush. The brush now puts into the tyre exactly what the structure's balance (the test
-/// above, 1e-6) accounts for, so the gap is the tread elements' transport between the points:
-/// interpolating their deflection to the upstream angle does not carry their energy (linear
-/// interpolation lost 25 W here; the cubic stencil gives back 3.5 W, mostly where the
-/// deflection's slope jumps between stick and slip; a six-point one, 6 W). Closing it needs a
-/// transport that carries the elements' energy: the elements as material particles between
-/// the points, with the same weights for their kinematics and their forces. Run with
-/// `--ignored` to see the numbers.
+/// above, 1e-6) accounts for. The rest is three discretisation terms of both signs, measured
+/// term by term (docs/wheel.md, "Where the 1 % goes"): the normal forces' work on the material
+/// passing the points, a Riemann sum of ∫ p ∂g/∂θ = 0 (−13.4 W, O(h^2.2)); the tread
+/// elements' energy lost to the interpolation of their transport (+6.3 W, O(h^2)); the
+/// increments carried with the end-of-step force (+3.7 W, O(Δt)). It converges (+0.14 % on a
+/// 4.7 mm patch at 40 kHz), but 1e-3 on this patch needs a brush whose increments and
+/// transport carry the elements' energy exactly. Run with `--ignored` to see the numbers.
 #[test]
 #[ignore = "open finding: the tread elements' transport leaves 1.0 % (see the doc comment)"]
 fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
@@ -312,4 +312,74 @@ fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
     );
     assert!((p_in - p_damp - p_fric).abs() < 1e-3 * p_in, "power in {p_in} W vs damping {p_damp} W + friction {p_fric} W");
     assert!((fx + (p_damp + p_fric) / s.speed_m_per_s).abs() < 1e-3 * fx.abs(), "hub Fx {fx} N vs −(P_damp + P_fric)/v");
+}
+
+/// The tread elements' discrete energy in steady rolling at the free-rolling slip
+/// ([`rolltyre::contact::friction::BrushBudget`], summed over the last quarter of 0.8 s): on
+/// the default patch (200 elements, 9.4 mm), on one twice as fine (400 elements, the penalty
+/// and tread stiffness per unit area, the same 100 modes), and at twice the sample rate.
+/// - The budget closes: the work the tyre does on the elements is what they store, slide away
+///   and lose to the end-of-step force (an identity of the update, to round-off), and their
+///   energy is steady (transport + stored − released → 0).
+/// - Its discretisation terms converge: the transport's loss falls at least 3× when the
+///   spacing halves (second order where the deflection is smooth; measured 2026-12-17: 5×), and
+///   the increments' loss halves with the step (first order).
+#[test]
+fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
+    use rolltyre::contact::friction::BrushBudget;
+    use rolltyre::contact::stepper::Stepper;
+    let d = TempDir::new("brush-budget");
+    let model = d.path().join("ring400.toml");
+    std::fs::write(
+        &model,
+        "source = \"ring-fe\"\nname = \"ring400\"\n[ring]\nelements = 400\nmodes = 100\nfoundation_radial_n_per_m2 = 1e6\nfoundation_tangential_n_per_m2 = 5e5\n[damping]\nkind = \"rayleigh\"\nalpha_per_s = 750.0\nbeta_s = 0.0\n",
+    )
+    .unwrap();
+    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * V / r0);
+    // The default per-point stiffness 1e6 N/m per unit area on 200 elements and a 10 mm footprint.
+    let k3 = 1e6 / (2.0 * std::f64::consts::PI * r0 / 200.0 * 0.01);
+    let (pen, tread) = (format!("contact.stiffness_n_per_m3={k3:e}"), format!("contact.friction.tread_stiffness_n_per_m3={k3:e}"));
+    let tyre = format!("tyre=\"{}\"", model.display());
+    let run = |extra: &[&str]| -> BrushBudget {
+        let mut sets = vec!["speed_kmh=30", FLAT, "duration_s=0.8", "contact.friction.mu=1.0", spin.as_str()];
+        sets.extend_from_slice(extra);
+        let s = sim(&sets);
+        let mut st = Stepper::new(&s);
+        let keep_from = s.n_steps * 3 / 4;
+        for n in 1..=s.n_steps {
+            if n == keep_from {
+                st.brush_mut().expect("friction").keep_budget();
+            }
+            st.step(n, false).unwrap();
+        }
+        let b = st.brush_mut().unwrap().budget.unwrap();
+        let m = |x: f64| x / b.steps as f64;
+        BrushBudget { work_w: m(b.work_w), stored_w: m(b.stored_w), sliding_w: m(b.sliding_w), increments_w: m(b.increments_w), transport_w: m(b.transport_w), released_w: m(b.released_w), steps: b.steps }
+    };
+    let area = ["contact.footprint_half_width_m=0.005", pen.as_str(), tread.as_str()];
+    let coarse = run(&area);
+    let fine = run(&[area[0], area[1], area[2], tyre.as_str()]);
+    let fast = run(&[area[0], area[1], area[2], "sample_rate_hz=40000"]);
+    for (name, b) in [("200 elements, 20 kHz", &coarse), ("400 elements, 20 kHz", &fine), ("200 elements, 40 kHz", &fast)] {
+        eprintln!(
+            "{name}: work {:.4} W = stored {:.4} + sliding {:.4} + increments {:.4} W; transport {:.4} W, released {:.4} W; steady: transport + stored − released = {:.2e} W",
+            b.work_w,
+            b.stored_w,
+            b.sliding_w,
+            b.increments_w,
+            b.transport_w,
+            b.released_w,
+            b.transport_w + b.stored_w - b.released_w
+        );
+        let identity = b.work_w - (b.stored_w + b.sliding_w + b.increments_w);
+        assert!(identity.abs() < 1e-9 * b.work_w.abs(), "{name}: work {} W against stored + sliding + increments (off by {identity:e} W)", b.work_w);
+        let pool = b.transport_w + b.stored_w - b.released_w;
+        assert!(pool.abs() < 1e-2 * b.transport_w.abs(), "{name}: the elements' energy changes by {pool:e} W in steady rolling (transport {} W)", b.transport_w);
+        assert!(b.transport_w < 0.0 && b.increments_w > 0.0, "{name}: transport {} W should be a loss, increments {} W a loss", b.transport_w, b.increments_w);
+    }
+    let (tr, inc) = (fine.transport_w / coarse.transport_w, fast.increments_w / coarse.increments_w);
+    eprintln!("halving the spacing: transport × {tr:.3}; halving the step: increments × {inc:.3}");
+    assert!(tr < 1.0 / 3.0, "the transport's loss fell only × {tr} when the spacing halved");
+    assert!((0.4..0.6).contains(&inc), "the increments' loss changed × {inc} when the step halved (first order: × 0.5)");
 }

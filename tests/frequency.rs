@@ -1,4 +1,4 @@
-//! The frequency-domain commands: frf, dispersion, green (issue 3).
+//! The frequency-domain commands: frf, dispersion, green.
 
 use crate::util::{run, TempDir};
 

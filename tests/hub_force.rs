@@ -1,10 +1,10 @@
-//! The hub force of the loaded, spinning tyre (issue 16): the momentum balance as the 3D
+//! The hub force of the loaded, spinning tyre: the momentum balance as the 3D
 //! bases' default (exact at rest for any truncation), the rim reactions on the rings, the
 //! rolling-resistance power against the dissipation of the response, and the radius growth of
 //! the prestressed ring at the contact.
 
 use crate::fe::{have_ccx, inflated};
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::{HubRecord, Simulation};
 use rolltyre::modal_base::{Damping, DofKind};
 use rolltyre::rotation::derivative::spectral_matrix;
@@ -36,7 +36,7 @@ fn worst_bias(r: &[HubRecord]) -> (f64, f64, f64) {
 fn torus_coarse_at_rest_and_rolling_level_gives_the_contact_resultant_at_the_hub() {
     // The momentum balance Σ F − Γᵀη̈ is exact in any static or steady state whatever the
     // truncation; the rim reactions R η of a truncated base without K miss the truncated modes'
-    // static part (issue 16: Fx = 89 N, Fz = 2118 N at 2000 N).
+    // static part (they gave Fx = 89 N, Fz = 2118 N at 2000 N on torus-coarse).
     let load = 2000.0;
     for speed in [0.0, 20.0] {
         let top = format!("speed_kmh = {speed}\n{LEVEL_3D}");
@@ -161,8 +161,9 @@ fn steady_rolling_resistance_power_equals_the_dissipation_of_the_response() {
     // plus the contact forces' work on the patch material's tangential displacement u_x
     // (|Ω| Σ F u_x: second order, so not in the linear rim moment; 7 % of the total at 60 km/h),
     // equals what the damping dissipates in the response.
-    // (A β-only case at 100 km/h failed this 2 % balance in the last full run; its numbers were
-    // not read before the session ended: issue 16 follow-up.)
+    // What the 2 % allows for, the normal forces' work at the points and the rim reactions'
+    // truncation, is closed term by term in
+    // the_rolling_resistance_balance_closes_with_the_normal_forces_work_at_the_points.
     for (damping, speed) in [("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0)] {
         let top = format!(
             "damping = {damping}\nspeed_kmh = {speed}\nload_n = 3500.0\nduration_s = 0.005\nsample_rate_hz = 20000.0\n\
@@ -224,7 +225,7 @@ fn a_loaded_base_is_refused_naming_its_fe_ground_force() {
     if !have_ccx() {
         return;
     }
-    // Issue 16: a base imported from a run with ground contact already carries the FE ground
+    // A base imported from a run with ground contact already carries the FE ground
     // force; rolling it from zero contact force would load it twice. The import keeps the
     // ground force and height; simulate refuses the base with both numbers, exit code 2.
     let (stem, base, report) = crate::fe::loaded();
@@ -241,4 +242,72 @@ fn a_loaded_base_is_refused_naming_its_fe_ground_force() {
     assert_eq!(code, 2, "stdout {out}\nstderr {err}");
     assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
     assert!(err.contains("loaded base") && err.contains(&format!("{fy:.1}")) && err.contains("load_n = 2000"), "{err}");
+}
+
+/// The frictionless rolling-resistance balance, closed term by term. In steady rolling the
+/// drive power is Ω times the road's moment about the axle on the deformed tread,
+/// `P = |Ω| Σ F_i (x⁰_i + u_x,i)` (with the spinning ring's radius growth in u). It equals the
+/// damping's dissipation of the response ([`ring_dissipation`]) less the work N that the normal
+/// forces do on the material passing the points, `N = Σ F_i Ω (x⁰_i + ∂u_y/∂θ|_i)` (the
+/// material's vertical velocity at point i, with the spectral ∂/∂θ of the response along the
+/// ring). For a continuous pressure N = 0 (∫ p ∂g/∂θ dθ = [k g²/2] = 0 across the patch); at
+/// the points it is a Riemann sum. The linear rim reactions' My differs from the lever of the
+/// forces on the reference geometry by the truncated modes' static share (a few 1e-3 here). Together these two are the gap that
+/// [`steady_rolling_resistance_power_equals_the_dissipation_of_the_response`] allows 2 % for.
+/// Each side is computed its own way (the forces and displacements, the modal damping on the
+/// body-frame rate, the spectral derivative), for mass- and stiffness-proportional damping,
+/// with and without the centrifugal prestress.
+#[test]
+fn the_rolling_resistance_balance_closes_with_the_normal_forces_work_at_the_points() {
+    let cases = [
+        ("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0, true),
+        ("{ kind = \"rayleigh\", alpha_per_s = 750.0, beta_s = 0.0 }", 60.0, false),
+        ("{ kind = \"rayleigh\", alpha_per_s = 0.0, beta_s = 1.0e-4 }", 100.0, true),
+    ];
+    for (damping, speed, prestress) in cases {
+        let top = format!(
+            "centrifugal_prestress = {prestress}\ndamping = {damping}\nspeed_kmh = {speed}\nload_n = 3500.0\nduration_s = 0.005\nsample_rate_hz = 20000.0\n\
+             road = {{ spacing_m = 0.002, lead_in_m = 0.5, section = [{{ kind = \"flat\", length_m = 5.0 }}] }}"
+        );
+        let s = sim("ring-fe-foundation", &top, "window_deg = 36.0\nstiffness_n_per_m = 1.0e6", &[]);
+        let out = s.run(None, |_| {}).unwrap();
+        let r = &out.records;
+        let last = r.last().unwrap();
+        let (b, nc, w) = (&s.base, s.points.len(), s.omega_rad_per_s);
+        let eta = &s.statics.eta;
+        let f = &out.forces[(r.len() - 1) * nc..];
+        let (m, nd) = (b.n_modes(), b.n_dofs());
+        // The response and the spinning ring's steady radius growth Ω² w: the material's
+        // position is X⁰ + Ω² w + u.
+        let growth = |i: usize| b.prestress.as_ref().map_or(0.0, |p| w * w * p.growth[i]);
+        let u: Vec<f64> = (0..nd).map(|i| (0..m).map(|k| b.phi[(i, k)] * eta[k]).sum::<f64>() + growth(i)).collect();
+        let line = &b.lines[0];
+        let d = spectral_matrix(line.nodes.len());
+        let map = b.dof_map();
+        let rows_y: Vec<usize> = line.nodes.iter().map(|&n| map[n][DofKind::Uy.code() as usize].unwrap()).collect();
+        let (mut n_work, mut moment, mut lever) = (0.0, 0.0, 0.0);
+        for i in 0..nc {
+            let node = s.points.nodes[i];
+            let j = line.nodes.iter().position(|&n| n == node).unwrap();
+            let du_y: f64 = rows_y.iter().enumerate().map(|(l, &rl)| d[(j, l)] * u[rl]).sum();
+            n_work += f[i] * w * (s.points.x_m[i] + du_y);
+            moment += f[i] * (s.points.x_m[i] + u[map[node][DofKind::Ux.code() as usize].unwrap()]);
+            lever += f[i] * s.points.x_m[i];
+        }
+        let drive = w.abs() * moment;
+        let dissipated = ring_dissipation(&s, eta);
+        // ISO 8855 My of the tyre on the hub is minus the moment about +z of e1. The linear rim
+        // reactions balance the forces on the reference geometry (the lever Σ F x⁰).
+        let rim = -last.wrench[4];
+        let rim_rel = (rim - lever) / lever;
+        println!(
+            "{damping}, prestress {prestress}, {speed} km/h: drive {drive:.6} W, dissipation {dissipated:.6} W, normal forces' work at the points N = {n_work:.6} W ({:.2} % of it); drive − (dissipation − N) = {:.3e} W; rim My {rim:.6} against the lever Σ F x⁰ {lever:.6} N·m ({:+.2e}); road's moment on the deformed tread {moment:.6} N·m",
+            100.0 * n_work / dissipated,
+            drive - (dissipated - n_work),
+            rim_rel
+        );
+        assert!(n_work.abs() > 1e-4 * dissipated, "{damping}: N = {n_work} W should be a visible share of {dissipated} W on points 9.4 mm apart");
+        assert!((drive - (dissipated - n_work)).abs() < 1e-6 * dissipated, "{damping}: drive {drive} W against dissipation {dissipated} W − N {n_work} W");
+        assert!(rim_rel.abs() < 1e-2, "{damping}: rim My {rim} N·m against the lever {lever} N·m");
+    }
 }

@@ -151,7 +151,7 @@ print(f"{m} {nd} {err:.3e} {z['omega_rad_per_s'][5]:.12e}")
 
 #[test]
 fn validate_refuses_a_non_finite_contact_normal_naming_the_node() {
-    // Issue 16: a NaN normal would put NaN into the contact rows.
+    // A NaN normal would put NaN into the contact rows.
     let mut base = ring_fe::build("ring", &RingFeParams::on_foundation(), Damping::None).unwrap();
     base.validate(1e-9).unwrap();
     base.contact[7].normal[1] = f64::NAN;

@@ -1,9 +1,9 @@
-//! Residual flexibility (issue 7 item 5): the truncated modes' static compliance at the contact
+//! Residual flexibility: the truncated modes' static compliance at the contact
 //! points, `G_res = E K⁻¹ Eᵀ − Φ_E V⁻¹ Φ_Eᵀ`, in the preload and the contact step.
 
 use crate::contact::active_set_static;
 use crate::fe::{have_ccx, inflated, uninflated};
-use rolltyre::contact::scenario::Scenario;
+use rolltyre::scenario::Scenario;
 use rolltyre::contact::simulate::{HubRecord, Simulation};
 use rolltyre::contact::ContactPoints;
 use rolltyre::modal_base::residual::{residual_flexibility, static_compliance, Solver};

@@ -1,4 +1,4 @@
-//! Road stage (issue 4): readers, queries, ISO 8608, IRI, the shared real files, and the CLI.
+//! Road stage: readers, queries, ISO 8608, IRI, the shared real files, and the CLI.
 //!
 //! Expected values are computed here, independently of the code under test (own Welch
 //! periodogram, own RK4 Golden Car, own big-endian decoding of the CRG data).

@@ -1,4 +1,4 @@
-//! Road formats of issue 21: Adams/TeimOrbit `.rdf` roads (2D types and the 3D shell) and
+//! More road formats: Adams/TeimOrbit `.rdf` roads (2D types and the 3D shell) and
 //! triangle-mesh roads (Wavefront OBJ), queried through parry3d's `TriMesh`.
 //!
 //! Expected values are closed forms of the documented road types, or come from an

@@ -1,8 +1,8 @@
-//! Robustness (issue 8): the saved fuzz corpus replayed on every reader, one test per class of
+//! Robustness: the saved fuzz corpus replayed on every reader, one test per class of
 //! bad input, resource limits, no-overwrite, and SIGINT on a CSV-only run.
 
 use crate::util::{self, TempDir};
-use rolltyre::fuzz;
+use rolltyre::files::fuzz_entries;
 use std::path::{Path, PathBuf};
 
 fn corpus_files(target: &str) -> Vec<PathBuf> {
@@ -30,13 +30,13 @@ fn assert_one_line_naming(msg: &str, name: &str, what: &str) {
 fn fuzz_corpus_replays_without_panics_and_every_refusal_names_the_file() {
     let mut total = 0;
     let mut failures = Vec::new();
-    for &t in fuzz::TARGETS {
+    for &t in fuzz_entries::TARGETS {
         let files = corpus_files(t);
         assert!(!files.is_empty(), "no saved inputs for fuzz target {t} (fuzz/corpus/{t})");
         for f in files {
             let data = std::fs::read(&f).unwrap();
             total += 1;
-            match std::panic::catch_unwind(|| fuzz::run(t, &data)) {
+            match std::panic::catch_unwind(|| fuzz_entries::run(t, &data)) {
                 Err(_) => failures.push(format!("{t}: {} panicked", f.display())),
                 Ok(Err(msg)) => {
                     if msg.lines().count() != 1 || !msg.contains("fuzz.") {
@@ -48,14 +48,14 @@ fn fuzz_corpus_replays_without_panics_and_every_refusal_names_the_file() {
         }
     }
     assert!(failures.is_empty(), "{} of {total} corpus inputs failed:\n{}", failures.len(), failures.join("\n"));
-    eprintln!("replayed {total} corpus inputs over {} targets", fuzz::TARGETS.len());
+    eprintln!("replayed {total} corpus inputs over {} targets", fuzz_entries::TARGETS.len());
 }
 
 /// The first saved input of a target that the reader accepts (the seed the cases mutate).
 fn accepted_seed(target: &str, name: &str) -> Vec<u8> {
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(target).join(name);
     let data = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    if let Err(e) = fuzz::run(target, &data) {
+    if let Err(e) = fuzz_entries::run(target, &data) {
         panic!("seed {} is refused: {e}", p.display());
     }
     data
@@ -158,7 +158,7 @@ fn every_reader_refuses_each_class_of_bad_input_with_a_located_message() {
     ];
     let mut bad = Vec::new();
     for (t, what, data, want) in &cases {
-        match std::panic::catch_unwind(|| fuzz::run(t, data)) {
+        match std::panic::catch_unwind(|| fuzz_entries::run(t, data)) {
             Err(_) => bad.push(format!("{t} / {what}: panicked")),
             Ok(Ok(())) => bad.push(format!("{t} / {what}: accepted")),
             Ok(Err(msg)) => {
@@ -175,7 +175,7 @@ fn every_reader_refuses_each_class_of_bad_input_with_a_located_message() {
 /// mode shapes) are refused before anything is built, naming the member.
 #[test]
 fn modal_base_with_mismatched_dof_count_is_refused_naming_the_array() {
-    use rolltyre::modal_base::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray};
+    use rolltyre::files::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray};
     let npz = accepted_seed("modal_base", "ring-analytic.npz");
     let mut members: Vec<(String, Member)> = from_npz_bytes(&npz).unwrap().into_iter().collect();
     let (_, dof) = members.iter_mut().find(|(n, _)| n == "dof_node").expect("dof_node member");
@@ -183,7 +183,7 @@ fn modal_base_with_mismatched_dof_count_is_refused_naming_the_array() {
     let n = a.shape[0];
     *a = NpyArray::i64(vec![n - 1], (0..n as i64 - 1).map(|i| i / 3).collect());
     let bytes = to_npz_bytes(&members);
-    let msg = fuzz::run("modal_base", &bytes).expect_err("a base with one DOF too few was accepted");
+    let msg = fuzz_entries::run("modal_base", &bytes).expect_err("a base with one DOF too few was accepted");
     assert_one_line_naming(&msg, "fuzz.npz", "mismatched DOF count");
     assert!(msg.contains("dof_"), "the message does not name the DOF arrays: {msg}");
 }
@@ -194,7 +194,7 @@ fn oversized_scenario_is_refused_before_reading() {
     let d = TempDir::new("robust-big");
     let p = d.join("big.toml");
     let f = std::fs::File::create(&p).unwrap();
-    f.set_len(rolltyre::input::MAX_TOML_BYTES + 1).unwrap();
+    f.set_len(rolltyre::files::limits::MAX_TOML_BYTES + 1).unwrap();
     drop(f);
     let (code, _, se) = util::run(&["simulate", "big.toml", "-o", "out"], d.path());
     assert_eq!(code, 2, "{se}");
@@ -292,7 +292,7 @@ fn diverging_state_stops_the_run_naming_time_step_and_quantity_and_keeps_the_ste
 }
 
 // ---------------------------------------------------------------------------------------
-// Issue 14: hostile input, round two — the CLI commands themselves.
+// Hostile input on the CLI commands themselves.
 // ---------------------------------------------------------------------------------------
 
 /// A bound on a hang, not a timing assertion: every case below ends in seconds on an idle
@@ -334,9 +334,9 @@ fn write_hostile_inputs(dir: &Path) {
     }
 }
 
-/// The table-driven bad-input cases on the CLI commands (issue 14): each gives its documented
+/// The table-driven bad-input cases on the CLI commands: each gives its documented
 /// exit code and one line `rolltyre: error: …` naming what is wrong, no panic, no hang (under
-/// a generous bound) and no file left behind. The number in each name is the issue's item.
+/// a generous bound) and no file left behind. The number in each case name is the item of the bad-input list it covers.
 #[test]
 fn every_command_refuses_each_class_of_bad_input_with_one_line_exit_code_and_nothing_left_behind() {
     let d = TempDir::new("robust-cli-table");
@@ -532,7 +532,7 @@ fn road_convert_round_trips_sub_micrometre_spacings_exactly() {
 /// the candidate; so is one whose normals are not unit vectors.
 #[test]
 fn a_modal_base_with_inward_contact_normals_is_refused() {
-    use rolltyre::modal_base::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
+    use rolltyre::files::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
     let d = TempDir::new("robust-normals");
     let npz = accepted_seed("modal_base", "ring-analytic.npz");
     for (what, f, want) in [("inward", -1.0, "points inwards"), ("not unit", 2.0, "expected a unit vector")] {

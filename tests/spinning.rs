@@ -1,4 +1,4 @@
-//! The spinning tyre's constitutive and steady-state terms (issue 16): objective damping (the
+//! The spinning tyre's constitutive and steady-state terms: objective damping (the
 //! co-rotating rate Ĵ + ∂/∂θ in the damping product) against the damped-foundation closed
 //! form, and the centrifugal prestress (hoop tension, radius growth, geometric stiffness)
 //! against the ring's closed forms and the tensioned beam-on-foundation critical speed.

@@ -1,5 +1,5 @@
 //! Sweeps split over processes: `--shard I/N`, the schedulers' array variables,
-//! `--skip-existing`, `--plan` and `sweep merge` (issue 19).
+//! `--skip-existing`, `--plan` and `sweep merge`.
 
 use crate::util::{self, TempDir};
 use std::path::Path;

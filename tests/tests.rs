@@ -13,6 +13,7 @@ mod fe;
 mod robustness;
 mod residual;
 mod fe_patch;
+mod fe_spin;
 mod spinning;
 mod hub_force;
 mod wheel;

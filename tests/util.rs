@@ -182,7 +182,7 @@ pub fn listing(dir: &Path) -> Vec<PathBuf> {
 /// The default scenario with `key=value` overrides, prepared (panics on a bad override: tests).
 pub fn default_sim(sets: &[&str]) -> rolltyre::contact::simulate::Simulation {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    rolltyre::contact::simulate::Simulation::prepare(rolltyre::contact::scenario::Scenario::default_with(&sets).unwrap()).unwrap()
+    rolltyre::contact::simulate::Simulation::prepare(rolltyre::scenario::Scenario::default_with(&sets).unwrap()).unwrap()
 }
 
 /// The hub records of a prepared run (panics on a failed run: tests).

@@ -1,4 +1,4 @@
-//! The wheel on a moving hub (`[hub]`, issue 17): the quarter car's modes against the 2-DOF
+//! The wheel on a moving hub (`[hub]`): the quarter car's modes against the 2-DOF
 //! closed form, a long road wave, the energy balance, prescribed motion against the static
 //! stiffness, the fixed hub unchanged, and the measured roads.
 
@@ -307,7 +307,7 @@ fn measured_roads_on_the_quarter_car_keep_the_mean_load() {
         let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
         let s = sim(&sets);
         let out = run(&s);
-        let sum = rolltyre::output::hub::summarise(&s, &out);
+        let sum = rolltyre::output::hub::summarise(&s.result(&out));
         let h = sum.hub.as_ref().unwrap();
         println!(
             "{file} at {kmh} km/h, {dur:.2} s: mean Fz/static {:.4}, peak contact {:.0} N, sprung RMS {:.3} m/s² (Wk {:.3}), hub y RMS {:.2} mm",

@@ -1,5 +1,5 @@
 #![no_main]
-// Fuzz target: see rolltyre::fuzz for what it reads.
+// Fuzz target: see rolltyre::files::fuzz_entries for what it reads.
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
-    let _ = rolltyre::fuzz::run("road_csv", data);
+    let _ = rolltyre::files::fuzz_entries::run("road_csv", data);
 });

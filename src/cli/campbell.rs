@@ -58,6 +58,10 @@ pub fn run(a: CampbellArgs) -> Result<(), Error> {
     let damping = damping.unwrap_or_else(|| base.damping.clone());
     let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?.with_prestress(!a.no_prestress);
     super::common::check_grid("--speed-kmh speeds × eigenvalues", speeds.len(), 2 * base.n_modes())?;
+    let spins: Vec<f64> = speeds.iter().map(|&v| crate::units::kmh_to_m_per_s(v) / model.rolling_radius_m).collect();
+    if let Some(w) = base.spin_mismatch(&spins) {
+        eprintln!("rolltyre: warning: {w}");
+    }
     let diagram = campbell(&base, &model, &speeds)?;
     write_csv(&a.output, &table(&diagram))?;
     if let Some(p) = &plot {

@@ -22,8 +22,8 @@ pub fn check_grid(what: &str, a: usize, b: usize) -> Result<(), Error> {
 /// Check a command's outputs before any work: none may exist (without `--force`), none may
 /// be a device or pipe, no two may be the same file (exit code 2).
 pub fn check_outputs(paths: &[&std::path::Path]) -> Result<(), Error> {
-    crate::fsutil::refuse_collisions(paths).map_err(|e| Error::Usage(e.to_string()))?;
-    crate::fsutil::refuse_existing(paths).map_err(|e| Error::Usage(e.to_string()))
+    crate::files::atomic::refuse_collisions(paths).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::files::atomic::refuse_existing(paths).map_err(|e| Error::Usage(e.to_string()))
 }
 
 /// `--formulation` values.

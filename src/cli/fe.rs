@@ -39,6 +39,11 @@ pub struct StepArgs {
     /// tread radius) before the frequency step.
     #[arg(long)]
     pub deflection_mm: Option<f64>,
+    /// Prestress the tyre spinning at this rate, rad/s (≥ 0): the static step adds the
+    /// centrifugal load about the axle, the frequency step leaves it out (no spin softening:
+    /// the rotating model counts that). Overrides the parameter file.
+    #[arg(long, value_name = "RAD_PER_S", allow_hyphen_values = true)]
+    pub spin_rad_per_s: Option<f64>,
     /// Output deck (JOB.inp; JOB_mat.inp and JOB.revolve.json are written beside it).
     #[arg(short = 'o', long, default_value = "job.inp")]
     pub output: PathBuf,
@@ -241,6 +246,12 @@ fn read_toml<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
 fn apply_steps(mut s: StepParams, a: &StepArgs) -> Result<StepParams, Error> {
     override_with(&mut s.pressure_pa, a.pressure_pa);
     override_with(&mut s.modes, a.modes);
+    if let Some(w) = a.spin_rad_per_s {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(Error::Usage(format!("--spin-rad-per-s {w}: must be a finite number ≥ 0 (the spin's size; its sense does not matter)")));
+        }
+        s.spin_rad_per_s = w;
+    }
     if let Some(d) = a.deflection_mm {
         if !(d.is_finite() && d > 0.0) {
             return Err(Error::Usage(format!("--deflection-mm {d}: must be a finite number > 0")));
@@ -265,6 +276,15 @@ fn write(deck: &deck::Deck, out: &Path) -> Result<(), Error> {
         deck::with_suffix(&stem, ".revolve.json").display()
     );
     Ok(())
+}
+
+/// The description's note of a spin prestress (empty without one: the deck stays as it was).
+fn spin_note(steps: &StepParams) -> String {
+    if steps.spin_rad_per_s > 0.0 {
+        format!(", prestressed spinning at {} rad/s", steps.spin_rad_per_s)
+    } else {
+        String::new()
+    }
 }
 
 /// `*dst = v` when the option was given.
@@ -306,6 +326,7 @@ fn torus(a: TorusArgs) -> Result<(), Error> {
         steps.pressure_pa,
         steps.ground.as_ref().map(|g| format!(", ground deflection {} mm", g.deflection_m * 1e3)).unwrap_or_default()
     );
+    desc.push_str(&spin_note(&steps));
     if t.refine_n > 0 {
         desc.push_str(&format!(", {} elements in +-{} deg of the bottom (growth {})", t.refine_n, t.refine_deg, t.refine_growth));
     }
@@ -324,12 +345,13 @@ fn revolve(a: RevolveArgs) -> Result<(), Error> {
     })?;
     let steps = apply_steps(file.steps.unwrap_or_default(), &a.steps)?;
     let desc = format!(
-        "revolve of {} ({} x {} x {} C3D20R), p = {:e} Pa",
+        "revolve of {} ({} x {} x {} C3D20R), p = {:e} Pa{}",
         a.section.display(),
         file.section.n_circ,
         grid.n_along,
         grid.n_thick,
-        steps.pressure_pa
+        steps.pressure_pa,
+        spin_note(&steps)
     );
     let d = deck::build_deck(&grid, file.section.n_circ, &steps, &desc).map_err(cerr)?;
     write(&d, &a.steps.output)
@@ -391,7 +413,7 @@ fn import(a: ImportArgs) -> Result<(), Error> {
 }
 
 fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
-    use crate::frequency::{contact_node, probe_rows, Direction, Poles, Probe};
+    use crate::frequency::{contact_node, point_admittance, probe_rows, Direction, Probe};
     use crate::modal_base::Damping;
     use crate::output::plot::{xy_plot, Series};
     use crate::output::{write_csv, CsvTable};
@@ -417,14 +439,11 @@ fn admittance(a: AdmittanceArgs) -> Result<(), Error> {
     let model = RotatingModel::new(&base, a.formulation.into(), &damping, DerivativeMethod::Auto)?;
     let w: Vec<f64> = f_hz.iter().map(|f| crate::units::hz_to_rad_per_s(*f)).collect();
     let mut header = vec!["frequency_hz".to_string()];
-    let mut curves = Vec::new();
     for &om in &spins {
         header.push(format!("admittance_db_spin_{om:.3}"));
         header.push(format!("phase_deg_spin_{om:.3}"));
-        let h = Poles::new(&model, om)?.project(rows.as_ref(), rows.as_ref()).sweep(&w);
-        let y: Vec<c64> = h.iter().zip(&w).map(|(h, &wi)| c64::new(0.0, wi) * h[(0, 0)]).collect();
-        curves.push(y);
     }
+    let curves = point_admittance(&model, rows.as_ref(), &spins, &w)?;
     let hdr: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
     let mut t = CsvTable::new(&hdr);
     let db = |y: c64| crate::units::amplitude_db(y.norm(), 1e-300);

@@ -6,7 +6,7 @@ use crate::modal_base::ModalBase;
 use crate::output::frequency_plots;
 use crate::output::{write_csv, CsvTable};
 
-use crate::units::{hz_to_rad_per_s, TWO_PI};
+use crate::units::hz_to_rad_per_s;
 use crate::Error;
 use clap::Args;
 use faer::{c64, Mat};
@@ -108,19 +108,6 @@ fn parse_list(flag: &str, s: &str) -> Result<Vec<f64>, Error> {
         .collect()
 }
 
-/// Angle of a node from the contact point, degrees, positive downstream, in (−180, 180].
-pub(super) fn angle_from_contact_deg(base: &ModalBase, node: usize, contact: usize, omega: f64) -> f64 {
-    let th = |n: usize| base.node_theta(n);
-    let d = (th(node) - th(contact) + std::f64::consts::PI).rem_euclid(TWO_PI) - std::f64::consts::PI;
-    let d = d * crate::frequency::dispersion::downstream_sign(omega) as f64;
-    let deg = d.to_degrees();
-    if deg <= -180.0 + 1e-9 {
-        180.0
-    } else {
-        deg
-    }
-}
-
 fn sweep(s: &Setup, method: Method, resp: &[Probe], exc: &Probe, w: &[f64]) -> Result<Vec<Mat<c64>>, Error> {
     let phi_r = probe_rows(&s.base, resp);
     let phi_c = probe_rows(&s.base, std::slice::from_ref(exc));
@@ -178,7 +165,7 @@ pub fn run(a: FrfArgs) -> Result<(), Error> {
             let mut pts = Vec::new();
             for (ri, (p, _)) in resp.iter().enumerate() {
                 let z = h[fi][(ri, 0)];
-                let ang = angle_from_contact_deg(&s.base, p.node, exc.node, s.omega);
+                let ang = crate::frequency::probe::angle_from_contact_deg(&s.base, p.node, exc.node, s.omega);
                 let lvl = crate::units::amplitude_db(z.norm(), 1e-300);
                 let side = if ang.abs() < 1e-9 || (ang.abs() - 180.0).abs() < 1e-9 {
                     "contact_or_antipode"

@@ -3,7 +3,7 @@
 
 use super::frf::{fmt_speed, SpeedArgs};
 use crate::frequency::{GreenFunctions, IfftOptions, Patch};
-use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
+use crate::files::npz::{to_npz_bytes, Member, NpyArray};
 use crate::Error;
 use clap::Args;
 use std::path::PathBuf;
@@ -73,8 +73,8 @@ pub fn run(a: GreenArgs) -> Result<(), Error> {
         ),
         ("h_exact".to_string(), Member::Array(NpyArray::f64(vec![ex.len, nc, nc], ex.data.clone()))),
     ];
-    crate::fsutil::atomic_write(&a.output, &to_npz_bytes(&members))
-        .map_err(|source| crate::output::OutputError::Io { path: a.output.clone(), source })?;
+    crate::files::atomic::atomic_write(&a.output, &to_npz_bytes(&members))
+        .map_err(crate::output::OutputError::io(&a.output))?;
     let i = &g.info;
     outln!(
         "Green's functions of {} at {} km/h (Ω = {:.4} rad/s): {} patch points (nodes {}..{}), Δt = {:e} s",

@@ -1,4 +1,6 @@
-//! Command-line interface: a thin `main() -> ExitCode` over `run() -> Result`.
+//! Command-line interface, the outermost layer over the pipeline (scenario ► modal_base ►
+//! rotation ► frequency ► contact ► output): one subcommand per job, a thin
+//! `main() -> ExitCode` over `run() -> Result`.
 //!
 //! Raw arguments are validated into typed values before any work; the error chain is printed
 //! once, on one line, and mapped to the documented exit codes (see [`crate::Error::exit_code`]).
@@ -125,7 +127,7 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    crate::fsutil::set_no_clobber(!cli.force);
+    crate::files::atomic::set_no_clobber(!cli.force);
     crate::interrupt::install();
     let result = run(cli).and_then(|()| stdout_result().map_err(crate::Error::Stdout));
     match result {

@@ -1,7 +1,7 @@
 //! `rolltyre road …`: generate, convert, sample and analyse road files.
 
 use crate::road::iso8608::{self, Iso8608Spec};
-use crate::road::{self, iri, load_road, FootprintMode, Road};
+use crate::road::{self, load_road, FootprintMode, Road};
 use crate::Error;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -107,7 +107,7 @@ fn write_road(r: &Road, out: &std::path::Path) -> Result<(), Error> {
         "csv" => Ok(road::write_csv(r, out)?),
         "txt" | "dat" | "prn" if !r.is_3d() => {
             let (s, h) = r.centre_line();
-            crate::fsutil::atomic_write_with(out, |w| {
+            crate::files::atomic::atomic_write_with(out, |w| {
                 use std::io::Write;
                 for (a, b) in s.iter().zip(&h) {
                     writeln!(w, "{} {}", road::round_trip(*a, 6), road::round_trip(*b, 9))?;
@@ -184,60 +184,14 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Analysis of a road's centre line.
-pub struct Analysis {
-    pub length_m: f64,
-    pub spacing_m: f64,
-    pub rms_m: f64,
-    pub rms_detrended_m: f64,
-    pub fit: Option<iso8608::ClassFit>,
-    pub iri_m_per_km: Option<f64>,
-    pub psd: (Vec<f64>, Vec<f64>),
-}
-
-/// Resample the centre line to a uniform spacing (the mean spacing) if needed.
-fn uniform_centre_line(r: &Road) -> (Vec<f64>, Vec<f64>, f64) {
-    let dx = r.spacing_m();
-    let (s, h) = r.centre_line();
-    if matches!(r.geometry.s_axis(), Some(road::Axis::Uniform { .. })) {
-        return (s, h, dx);
-    }
-    let (s0, s1) = r.s_range_m();
-    // The mean spacing of a non-uniform axis cannot ask for more samples than a road may hold.
-    let n = (((s1 - s0) / dx).round().min(crate::road::MAX_VALUES as f64) as usize).saturating_add(1);
-    let s: Vec<f64> = (0..n).map(|i| s0 + i as f64 * dx).collect();
-    let h = s.iter().map(|&x| r.height_m(x, 0.0)).collect();
-    (s, h, dx)
-}
-
-pub fn analyse(r: &Road) -> Analysis {
-    let (s, h, dx) = uniform_centre_line(r);
-    let n = h.len() as f64;
-    let mean = h.iter().sum::<f64>() / n;
-    let rms = (h.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n).sqrt();
-    // detrend (least-squares line) for the measured-elevation case
-    let sm = s.iter().sum::<f64>() / n;
-    let sxx: f64 = s.iter().map(|x| (x - sm).powi(2)).sum();
-    // (a spacing so small that the spread of s underflows has no trend to remove)
-    let b = if sxx > 0.0 { s.iter().zip(&h).map(|(x, y)| (x - sm) * (y - mean)).sum::<f64>() / sxx } else { 0.0 };
-    let b = if b.is_finite() { b } else { 0.0 };
-    let rms_d = (s.iter().zip(&h).map(|(x, y)| (y - mean - b * (x - sm)).powi(2)).sum::<f64>() / n).sqrt();
-    let seg = iso8608::default_segment(h.len());
-    let psd = if h.len() >= 16 { iso8608::welch_psd(&h, dx, seg) } else { (vec![], vec![]) };
-    let fit = iso8608::fit_class(&psd.0, &psd.1, None);
-    let iri = iri::iri_m_per_km(&h, dx);
-    let (s0, s1) = r.s_range_m();
-    Analysis { length_m: s1 - s0, spacing_m: dx, rms_m: rms, rms_detrended_m: rms_d, fit, iri_m_per_km: iri, psd }
-}
-
 fn info(a: InfoArgs) -> Result<(), Error> {
     if let Some(p) = &a.plot {
         super::common::check_outputs(&[p.as_path()])?;
     }
     let r = load_road(&a.file)?;
-    let an = analyse(&r);
+    let an = road::analysis::analyse(&r);
     if let Some(p) = &a.plot {
-        let (s, h, _) = uniform_centre_line(&r);
+        let (s, h, _) = road::analysis::uniform_centre_line(&r);
         let title = format!("{}", a.file.display());
         road::plot::plot_road(p, &road::plot::PlotData { title: &title, s_m: &s, h_m: &h, psd_n: &an.psd.0, psd_g: &an.psd.1 })?;
     }

@@ -1,8 +1,8 @@
 //! `rolltyre simulate [SCENARIO.toml]` and `rolltyre scenario --print-default`.
 
-use crate::contact::scenario::{Override, Scenario, DEFAULT_SCENARIO};
+use crate::scenario::params::{Override, Scenario, DEFAULT_SCENARIO};
+use crate::contact::result::RunResult;
 use crate::contact::simulate::Simulation;
-use crate::modal_base::npz::{to_npz_bytes, Member, NpyArray};
 use crate::output::hub::{plot_hub, summarise, write_hub_csv, Summary};
 use crate::output::mcap::{write_mcap, McapOptions};
 use crate::Error;
@@ -83,7 +83,7 @@ pub fn run_scenario(a: ScenarioArgs) -> Result<(), Error> {
 }
 
 pub(super) fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
-    move |source| Error::Output(crate::output::OutputError::Io { path: path.to_path_buf(), source })
+    move |source| Error::Output(crate::output::OutputError::io(path)(source))
 }
 
 pub fn run(a: SimulateArgs) -> Result<(), Error> {
@@ -106,8 +106,8 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     // none may be a device or pipe, no two may be the same file.
     let mut planned = planned_outputs(&scenario, &a.output, npz);
     planned.extend(mcap_path.clone());
-    crate::fsutil::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
-    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::files::atomic::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::files::atomic::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     let sim = Simulation::prepare(scenario)?;
     for w in &sim.warnings {
         eprintln!("rolltyre: warning: {w}");
@@ -121,7 +121,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
             r.columns_s
         );
     }
-    crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+    crate::files::atomic::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
     let bar = SimProgress::new(sim.scenario.duration_s, "simulate");
@@ -137,8 +137,9 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
             step as f64 * sim.dt_s
         );
     }
-    let summary = summarise(&sim, &out);
-    write_outputs(&sim, &out, &summary, &a.output, npz)?;
+    let run = sim.result(&out);
+    let summary = summarise(&run);
+    write_outputs(&run, &summary, &a.output, npz)?;
     if let Some(path) = &mcap_path {
         let scenario_file = match &a.scenario {
             Some(p) => {
@@ -148,7 +149,7 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
             None => None,
         };
         let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file };
-        let st = write_mcap(path, &sim, &out, &opts)?;
+        let st = write_mcap(path, &run, &opts)?;
         if !a.json {
             outln!("MCAP log {} ({} messages, {:.2} MB)", path.display(), st.messages, st.bytes as f64 / 1e6);
         }
@@ -188,56 +189,26 @@ pub(super) fn planned_outputs(sc: &Scenario, dir: &Path, npz: bool) -> Vec<PathB
     names.into_iter().map(|n| dir.join(n)).collect()
 }
 
-pub(super) fn write_outputs(sim: &Simulation, out: &crate::contact::simulate::RunOutput, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {
-    let sc = &sim.scenario;
-    crate::fsutil::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
+pub(super) fn write_outputs(run: &RunResult, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {
+    let (sc, out) = (run.scenario, run.output);
+    crate::files::atomic::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
     if sc.output.csv {
         write_hub_csv(&dir.join("hub.csv"), &out.records)?;
     }
     let json = serde_json::to_vec_pretty(s).unwrap();
-    crate::fsutil::atomic_write(&dir.join("summary.json"), &json).map_err(io(dir))?;
-    if !sim.probe_labels.is_empty() {
-        let path = dir.join("probes.csv");
-        let np = sim.probe_labels.len();
-        let mut text = String::from("t_s");
-        for l in &sim.probe_labels {
-            text.push_str(&format!(",u_m@{}", l.replace(':', "_")));
-        }
-        text.push('\n');
-        for (n, r) in out.records.iter().enumerate() {
-            text.push_str(&format!("{:.9}", r.t_s));
-            for p in 0..np {
-                text.push_str(&format!(",{:.9e}", out.probes[n * np + p]));
-            }
-            text.push('\n');
-        }
-        crate::fsutil::atomic_write(&path, text.as_bytes()).map_err(io(&path))?;
+    crate::files::atomic::atomic_write(&dir.join("summary.json"), &json).map_err(io(dir))?;
+    if !run.probe_labels.is_empty() {
+        crate::output::response::write_probes_csv(&dir.join("probes.csv"), run.probe_labels, &out.records, &out.probes)?;
     }
     if let Some(fr) = out.frames.as_ref().filter(|_| npz) {
-        let base = &sim.base;
-        let (nf, m, nd) = (fr.t_s.len(), base.n_modes(), base.n_dofs());
-        let mut u = vec![0.0; nf * nd];
-        for f in 0..nf {
-            for i in 0..nd {
-                u[f * nd + i] = (0..m).map(|k| base.phi[(i, k)] * fr.eta[f * m + k]).sum();
-            }
-        }
-        let members = vec![
-            ("t_s".to_string(), Member::Array(NpyArray::f64(vec![nf], fr.t_s.clone()))),
-            ("eta".to_string(), Member::Array(NpyArray::f64(vec![nf, m], fr.eta.clone()))),
-            ("u_m".to_string(), Member::Array(NpyArray::f64(vec![nf, nd], u))),
-            ("dof_node".to_string(), Member::Array(NpyArray::i64(vec![nd], base.dofs.iter().map(|d| d.node as i64).collect()))),
-            ("dof_kind".to_string(), Member::Array(NpyArray::i64(vec![nd], base.dofs.iter().map(|d| d.kind.code()).collect()))),
-        ];
-        let path = dir.join("response.npz");
-        crate::fsutil::atomic_write(&path, &to_npz_bytes(&members)).map_err(io(&path))?;
+        crate::output::response::write_response_npz(&dir.join("response.npz"), run.base, fr)?;
     }
     if !out.records.is_empty() {
-        crate::output::exchange::write_all(dir, sim, &out.records, &sc.exchange_formats())?;
+        crate::output::exchange::write_all(dir, run, &sc.exchange_formats())?;
     }
     if sc.output.plots {
-        let angle = crate::output::hub::nominal_wheel_angle_rad(&out.records, sim.omega_rad_per_s);
-        plot_hub(dir, &out.records, sc.sample_rate_hz, &angle, &format!("{} at {} km/h", sim.base.name, sc.speed_kmh))?;
+        let angle = crate::output::hub::nominal_wheel_angle_rad(&out.records, run.omega_rad_per_s);
+        plot_hub(dir, &out.records, sc.sample_rate_hz, &angle, &format!("{} at {} km/h", run.base.name, sc.speed_kmh))?;
     }
     Ok(())
 }

@@ -12,7 +12,6 @@
 use super::common::parse_range;
 use super::progress::SimProgress;
 use super::simulate::{install_sigint, io, sigint_test_hook, write_outputs, INTERRUPTED};
-use crate::contact::scenario::{Override, Scenario};
 use crate::contact::simulate::Simulation;
 use crate::output::hub::summarise;
 use crate::output::mcap::{write_mcap, McapOptions};
@@ -81,19 +80,6 @@ pub struct MergeArgs {
     pub output: Option<PathBuf>,
 }
 
-/// One run of the sweep.
-struct Case {
-    name: String,
-    speed_kmh: f64,
-    road: String,
-    scenario: Scenario,
-}
-
-fn road_label(p: &Path) -> String {
-    let name = p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| p.display().to_string());
-    name.trim_end_matches(".toml").trim_end_matches(".road").trim_end_matches(".csv").trim_end_matches(".crg").to_string()
-}
-
 /// At most this many runs in one sweep (each is prepared, and held, before any starts).
 pub const MAX_RUNS: usize = 1000;
 /// At most this many runs at once (`--jobs`).
@@ -122,50 +108,7 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     // Roads given on the command line are relative to where the user stands.
     let roads: Vec<Option<PathBuf>> =
         if a.road.is_empty() { vec![None] } else { a.road.iter().map(|p| Some(if p.is_absolute() { p.clone() } else { cwd.join(p) })).collect() };
-    let mut cases = Vec::new();
-    for road in &roads {
-        for &v in &speeds {
-            let road_name = match road {
-                Some(p) => road_label(p),
-                None => "scenario".to_string(),
-            };
-            let mut name = format!("{v:06.2}kmh");
-            if road.is_some() {
-                name.push('_');
-                name.push_str(&road_name);
-            }
-            // --set, then the run's speed and road (typed: they win over the file and --set).
-            let scenario = Override::parse_all(&a.set).and_then(|mut overrides| {
-                // A whole number stays an integer, as `--set speed_kmh=30` gives it: the run's
-                // scenario text, and with it the sweep's plan id, match those of earlier versions.
-                let speed = if v.fract() == 0.0 && v.abs() < 1e15 { toml::Value::Integer(v as i64) } else { toml::Value::Float(v) };
-                overrides.push(Override::typed("speed_kmh", speed));
-                if let Some(p) = road {
-                    overrides.push(Override::typed("road", toml::Value::String(p.to_string_lossy().into_owned())));
-                }
-                Scenario::load_or_default(a.scenario.as_deref(), overrides)
-            });
-            let mut scenario = scenario.map_err(|e| Error::Usage(format!("sweep run {name}: {e}")))?;
-            // An MCAP log per run needs surface frames, as in `simulate`.
-            if scenario.output.mcap.path_in(Path::new(".")).is_some() {
-                scenario.frames_for_mcap();
-            }
-            cases.push(Case { name, speed_kmh: v, road: road_name, scenario });
-        }
-    }
-    // Each run writes into its own folder, named after its speed and road: two runs with one
-    // name (a repeated speed, a road given twice, two roads with the same file stem) would
-    // write over each other.
-    for (i, c) in cases.iter().enumerate() {
-        if let Some(j) = cases[..i].iter().position(|d| d.name == c.name) {
-            return Err(Error::Usage(format!(
-                "sweep runs {} and {} would share the folder '{}' (a repeated speed, or roads with the same name): give distinct speeds and roads",
-                j + 1,
-                i + 1,
-                c.name
-            )));
-        }
-    }
+    let cases = crate::sweep::cases(&roads, &speeds, &a.set, a.scenario.as_deref()).map_err(Error::Usage)?;
     let plan = plan_id(cases.iter().map(|c| (c.name.as_str(), c.scenario.text.as_str())));
     let shard = match &a.shard {
         Some(s) => Some(Shard::parse(s).map_err(Error::Usage)?),
@@ -238,7 +181,7 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     }
     if a.skip_existing {
         // A retry redoes the incomplete runs in place (and rewrites the tables).
-        crate::fsutil::set_no_clobber(false);
+        crate::files::atomic::set_no_clobber(false);
     } else {
         // Nothing is overwritten without --force: the tables and every run's files.
         let mut planned: Vec<PathBuf> = if whole { crate::sweep::plan_sweep_outputs(&a.output) } else { Vec::new() };
@@ -250,8 +193,8 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
             planned.extend(c.scenario.output.mcap.path_in(&dir));
             planned.push(dir.join(RECORD_FILE));
         }
-        crate::fsutil::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
-        crate::fsutil::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+        crate::files::atomic::refuse_collisions(&planned).map_err(|e| Error::Usage(e.to_string()))?;
+        crate::files::atomic::refuse_existing(&planned).map_err(|e| Error::Usage(e.to_string()))?;
     }
     std::fs::create_dir_all(&a.output).map_err(io(&a.output))?;
     install_sigint();
@@ -272,14 +215,15 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                     hook(t);
                 });
                 // A failed run still writes the steps it finished (its summary says where it stopped).
-                let summary = summarise(sim, &out);
+                let run = sim.result(&out);
+                let summary = summarise(&run);
                 let dir = a.output.join(&c.name);
                 let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
-                let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(sim, &out, &summary, &dir, npz)).and_then(|_| {
+                let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(&run, &summary, &dir, npz)).and_then(|_| {
                     match sim.scenario.output.mcap.path_in(&dir) {
                         Some(path) => {
                             let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
-                            write_mcap(&path, sim, &out, &opts).map(|_| ()).map_err(Error::Output)
+                            write_mcap(&path, &run, &opts).map(|_| ()).map_err(Error::Output)
                         }
                         None => Ok(()),
                     }
@@ -297,7 +241,7 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
                 // built from the record as read back, as `sweep merge` reads it.
                 let path = dir.join(RECORD_FILE);
                 let text = rec.to_json();
-                let r = crate::fsutil::atomic_write(&path, text.as_bytes()).map_err(io(&path)).map(|_| RunRecord::from_json(&path, &text).expect("a record reads back"));
+                let r = crate::files::atomic::atomic_write(&path, text.as_bytes()).map_err(io(&path)).map(|_| RunRecord::from_json(&path, &text).expect("a record reads back"));
                 let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
                 bar.note(format!("sweep {n}/{}", todo.len()));
                 r

@@ -91,8 +91,36 @@ pub struct Brush {
     pub sliding: usize,
     /// What a changing spin needs ([`Brush::set_spin`]).
     kin: SpinKinematics,
+    /// The deflection at the upstream angle of this step's trial (e1), m.
+    q_up: Vec<[f64; 3]>,
+    /// The elements' discrete energy, summed over the steps since it was switched on
+    /// ([`Brush::keep_budget`]); `None` (the default) costs nothing.
+    pub budget: Option<BrushBudget>,
     /// Scratch of [`Brush::solve`] (allocated once: nt·Nc unknowns at most).
     scratch: BrushScratch,
+}
+
+/// The tread elements' discrete energy over a run's steps, each term in W summed per step
+/// (divide by `steps` for the mean). Per step, with `Δs` the trial's increment (the base's
+/// travel relative to the road) and `q_up` the deflection interpolated to the upstream angle:
+/// `work = stored + sliding + increments` exactly over the loaded points, where
+/// `work = Σ k q^{n+1}·Δs / Δt` is what the tyre does on the elements,
+/// `stored = Σ ½k(|q^{n+1}|² − |q_up|²) / Δt`, `sliding = Σ μF_n |slip| / Δt` and
+/// `increments = Σ ½k |q^{n+1} − q_up|² / Δt` (the energy the increment loses to the force at
+/// the end of the step: first order in Δt). Elements that leave contact let go of
+/// `released = Σ ½k |q_up|² / Δt`. The transport from the last step's points to the upstream
+/// angles changes the elements' energy by `transport = Σ ½k(|q_up|² − |q^n|²) / Δt`
+/// (negative: the interpolation loses energy). The elements' total energy changes by
+/// `transport + stored − released`, which is 0 in steady rolling.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BrushBudget {
+    pub work_w: f64,
+    pub stored_w: f64,
+    pub sliding_w: f64,
+    pub increments_w: f64,
+    pub transport_w: f64,
+    pub released_w: f64,
+    pub steps: usize,
 }
 
 /// The stick/slip solve's buffers.
@@ -258,6 +286,7 @@ impl Brush {
                 }
                 Upstream::Outside { at } => ([0.0; 3], self.shape[at]),
             };
+            self.q_up[i] = q_up;
             for c in 0..3 {
                 let u_n = self.w[i][c] - self.shape[i][c];
                 self.base[i][c] = q_up[c] + self.rigid[i][c] + self.shape[i][c] - s_up[c] + r[i][c] - u_n + omega_dt * self.dw[i][c];
@@ -413,6 +442,9 @@ impl Brush {
         let (nc, nt) = (self.nc, self.nt);
         self.dissipation_w = 0.0;
         self.sliding = 0;
+        if self.budget.is_some() {
+            self.add_budget(u, r, fn_, t, ft, dt_s);
+        }
         for i in 0..nc {
             let mut qn = [0.0; 3];
             if fn_[i] > 0.0 {
@@ -425,7 +457,7 @@ impl Brush {
                     self.sliding += 1;
                     let mut d2 = 0.0;
                     for c in 0..nt {
-                        let stuck: f64 = (0..3).map(|a| t[i][c][a] * (self.base[i][a] + u[i][a] - r[i][a])).sum();
+                        let stuck = self.stuck(i, c, u, r, t);
                         let qc = -ft[c * nc + i] / self.k[i];
                         d2 += (stuck - qc) * (stuck - qc);
                     }
@@ -439,6 +471,53 @@ impl Brush {
                 self.w[i][a] = self.shape[i][a] + u[i][a];
             }
         }
+    }
+}
+
+impl Brush {
+    /// Point i's stuck-tip deflection along tangent c at the step's end: the trial
+    /// `t_c · (base_i + u_i − r_i)` (`u` the displacement at the step's end, `r` its part
+    /// without the step's forces).
+    fn stuck(&self, i: usize, c: usize, u: &[[f64; 3]], r: &[[f64; 3]], t: &[[[f64; 3]; 2]]) -> f64 {
+        (0..3).map(|a| t[i][c][a] * (self.base[i][a] + u[i][a] - r[i][a])).sum()
+    }
+
+    /// Start summing the elements' discrete energy ([`BrushBudget`]) from the next step.
+    pub fn keep_budget(&mut self) {
+        self.budget = Some(BrushBudget::default());
+    }
+
+    /// This step's terms of the budget, before [`Brush::commit`] overwrites `q`.
+    fn add_budget(&mut self, u: &[[f64; 3]], r: &[[f64; 3]], fn_: &[f64], t: &[[[f64; 3]; 2]], ft: &[f64], dt_s: f64) {
+        let (nc, nt) = (self.nc, self.nt);
+        let mut d = BrushBudget { steps: 1, ..Default::default() };
+        for i in 0..nc {
+            let k = self.k[i];
+            d.transport_w += 0.5 * k * (dot(&self.q_up[i], &self.q_up[i]) - dot(&self.q[i], &self.q[i]));
+            if fn_[i] <= 0.0 {
+                // Out of contact: the element leaves the patch (its deflection becomes 0).
+                d.released_w += 0.5 * k * dot(&self.q_up[i], &self.q_up[i]);
+                continue;
+            }
+            for c in 0..nt {
+                let trial = self.stuck(i, c, u, r, t);
+                let (qn, qu) = (-ft[c * nc + i] / k, dot(&t[i][c], &self.q_up[i]));
+                d.work_w += k * qn * (trial - qu);
+                d.stored_w += 0.5 * k * (qn * qn - qu * qu);
+                d.increments_w += 0.5 * k * (qn - qu) * (qn - qu);
+                if let State::Slip(_) = self.state[i] {
+                    d.sliding_w += k * qn * (trial - qn);
+                }
+            }
+        }
+        let b = self.budget.as_mut().expect("budget on");
+        b.work_w += d.work_w / dt_s;
+        b.stored_w += d.stored_w / dt_s;
+        b.sliding_w += d.sliding_w / dt_s;
+        b.increments_w += d.increments_w / dt_s;
+        b.transport_w += d.transport_w / dt_s;
+        b.released_w += d.released_w / dt_s;
+        b.steps += 1;
     }
 }
 
@@ -478,6 +557,8 @@ impl BrushSetup {
             dissipation_w: 0.0,
             sliding: 0,
             kin: self.kin.clone(),
+            q_up: vec![[0.0; 3]; nc],
+            budget: None,
             scratch: BrushScratch::new(nc * nt),
         }
     }

@@ -16,8 +16,8 @@
 use super::friction::{Brush, BrushStats};
 use super::guards;
 use super::newton::{Newton, NewtonStats};
-use super::normal::{apply, block, quad, smoothed_slopes, Frame, BLOCK};
-use super::scenario::NormalMode;
+use super::normal::{apply, smoothed_slopes, Frame, BLOCK};
+use crate::scenario::params::NormalMode;
 use super::simulate::Simulation;
 use super::ContactError;
 use faer::Mat;
@@ -39,8 +39,10 @@ pub struct General {
     gv: Vec<f64>,
     gamma: Vec<f64>,
     pub rc: Vec<[f64; 3]>,
-    /// The points that can touch in this step (loaded, or within CANDIDATE_MARGIN_M).
+    /// The points that can touch in this step (loaded, or within CANDIDATE_MARGIN_M), and
+    /// their indices (scratch of the compliances' rebuild).
     candidate: Vec<bool>,
+    cand: Vec<usize>,
     /// Cartesian forces (D·Nc) and displacements.
     pub fcart: Vec<f64>,
     ucart: Vec<f64>,
@@ -71,6 +73,7 @@ impl General {
             gamma: vec![0.0; nc],
             rc: vec![[0.0; 3]; nc],
             candidate: vec![true; nc],
+            cand: Vec::with_capacity(nc),
             fcart: sim.forces_static_cart.clone(),
             ucart: vec![0.0; dirs * nc],
             ft: vec![0.0; nt * nc],
@@ -164,14 +167,22 @@ impl General {
         if changed {
             self.frames_set = true;
             let nt = self.nt;
-            for j in (0..nc).filter(|&j| self.candidate[j]) {
-                for i in (0..nc).filter(|&i| self.candidate[i]) {
-                    let b = block(h0, nc, self.dirs, i, j);
-                    let (fi, fj) = (&self.frames[i], &self.frames[j]);
-                    self.nmat[(i, j)] = quad(&fi.n, &b, &fj.n);
+            // The Cartesian axes the blocks hold (x, y; and z on 3D bases): the terms of the
+            // other axis are zero, and leaving them out keeps the sums' order and their bits.
+            let axes: &[usize] = if self.dirs == 3 { &[0, 1, 2] } else { &[0, 1] };
+            self.cand.clear();
+            self.cand.extend((0..nc).filter(|&i| self.candidate[i]));
+            for &j in &self.cand {
+                let fj = &self.frames[j];
+                let col = |a: usize| h0.col_as_slice(BLOCK[a] * nc + j);
+                let cols = [col(0), col(1), if self.dirs == 3 { col(2) } else { &[][..] }];
+                for &i in &self.cand {
+                    let b = block_on(&cols, axes, nc, i);
+                    let fi = &self.frames[i];
+                    self.nmat[(i, j)] = quad_on(axes, &fi.n, &b, &fj.n);
                     for c in 0..nt {
                         for e in 0..nt {
-                            self.tmat[(c * nc + i) * nt * nc + e * nc + j] = quad(&fi.t[c], &b, &fj.t[e]);
+                            self.tmat[(c * nc + i) * nt * nc + e * nc + j] = quad_on(axes, &fi.t[c], &b, &fj.t[e]);
                         }
                     }
                 }
@@ -293,5 +304,65 @@ impl General {
     /// Total longitudinal (t₁) tangential force, N.
     pub fn shear_total_n(&self, nc: usize) -> f64 {
         self.ft[..nc].iter().sum()
+    }
+}
+
+/// Point i's 3 × 3 compliance block to the point whose H₀ columns (one per axis) are `cols`:
+/// `b[a][c] = H₀[(BLOCK[a]·Nc + i, BLOCK[c]·Nc + j)]`, the response along a to a force along c,
+/// on the axes `axes` (0 elsewhere).
+#[inline]
+fn block_on(cols: &[&[f64]; 3], axes: &[usize], nc: usize, i: usize) -> [[f64; 3]; 3] {
+    let mut b = [[0.0; 3]; 3];
+    for &a in axes {
+        let r = BLOCK[a] * nc + i;
+        for &c in axes {
+            b[a][c] = cols[c][r];
+        }
+    }
+    b
+}
+
+/// `xᵀ b y` over the Cartesian axes `axes` only, in [`super::normal::quad`]'s order.
+#[inline]
+fn quad_on(axes: &[usize], x: &[f64; 3], b: &[[f64; 3]; 3], y: &[f64; 3]) -> f64 {
+    let mut s = 0.0;
+    for &a in axes {
+        for &c in axes {
+            s += x[a] * b[a][c] * y[c];
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use super::super::normal::{block, quad};
+
+    #[test]
+    fn the_compliance_on_the_blocks_axes_is_the_full_quadratic_form_bit_for_bit() {
+        // The rebuild of N and T gathers each block from H₀'s columns and sums over the axes a
+        // base's blocks hold; the full 3 × 3 form (normal::quad on normal::block, zeros for a
+        // missing axis) is its oracle.
+        let nc = 4;
+        for dirs in [2usize, 3] {
+            let h0 = Mat::from_fn(dirs * nc, dirs * nc, |r, c| ((r * 7 + c * 13) % 17) as f64 * 1.3e-7 - 9.1e-7 + (r as f64).sin() * 1e-8);
+            let axes: &[usize] = if dirs == 3 { &[0, 1, 2] } else { &[0, 1] };
+            let v = |k: f64| {
+                let z = if dirs == 3 { (0.7 * k).cos() * 0.2 } else { 0.0 };
+                [(1.1 * k).sin(), (0.3 * k).cos(), z]
+            };
+            for i in 0..nc {
+                for j in 0..nc {
+                    let full = block(&h0, nc, dirs, i, j);
+                    let col = |a: usize| h0.col_as_slice(BLOCK[a] * nc + j);
+                    let cols = [col(0), col(1), if dirs == 3 { col(2) } else { &[][..] }];
+                    let b = block_on(&cols, axes, nc, i);
+                    let (x, y) = (v(i as f64 + 0.5), v(j as f64 - 2.0));
+                    let (got, expected) = (quad_on(axes, &x, &b, &y), quad(&x, &full, &y));
+                    assert_eq!(got.to_bits(), expected.to_bits(), "dirs {dirs}, points {i}, {j}: got {got:e}, expected {expected:e}");
+                }
+            }
+        }
     }
 }

@@ -1,5 +1,8 @@
-//! Rolling over a road in the time domain (DESIGN.md §7–§8): penalty contact at the tread's
-//! contact points, implicit in the current force, driving the rotating modal model.
+//! Rolling over a road in the time domain (DESIGN.md §7–§8), the fourth stage of the pipeline
+//! (modal_base ► rotation ► frequency ► **contact** ► output): penalty contact at the tread's
+//! contact points, `F_i = k_p max(0, δ_i)^γ` with the overlap δ_i of road and tyre, implicit
+//! in the current force through `u = r + H₀ F`, driving the rotating modal model. A run hands
+//! the output stage its [`result::RunResult`].
 //!
 //! Files: `prepare` (checks and building, before any step: [`simulate::Simulation::new`]
 //! takes the scenario and the loaded [`ContactInputs`]), `stepper` (the state and scratch of
@@ -52,7 +55,7 @@ mod points;
 pub mod preload;
 mod prepare;
 pub mod residual;
-pub mod scenario;
+pub mod result;
 pub mod simulate;
 pub mod stability;
 pub mod stepper;
@@ -87,6 +90,18 @@ pub enum ContactError {
     Diverged { t_s: f64, step: usize, quantity: &'static str, point: usize, value: f64, limit: f64 },
     #[error("{0}")]
     Numerical(String),
+}
+
+/// A scenario's own errors, met while the contact stage reads it, keep their wording.
+impl From<crate::scenario::params::ScenarioError> for ContactError {
+    fn from(e: crate::scenario::params::ScenarioError) -> ContactError {
+        use crate::scenario::params::ScenarioError as S;
+        match e {
+            S::File { path, message } => ContactError::Scenario { path, message },
+            S::Field { path, field, message } => ContactError::Field { path, field, message },
+            S::Invalid(m) => ContactError::Invalid(m),
+        }
+    }
 }
 
 impl ContactError {

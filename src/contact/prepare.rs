@@ -5,13 +5,13 @@
 
 use super::foh::FohModal;
 use super::friction::{BrushSetup, SpinKinematics};
-use super::scenario::NormalMode;
+use crate::scenario::params::NormalMode;
 use super::stability::{self, Stability};
 use super::newton::Newton;
 use super::normal::BLOCK;
 use super::preload::{solve_static, Target};
 use super::residual::residual_for;
-use super::scenario::{Footprint, HubForce, Scenario, SolverPath};
+use crate::scenario::params::{Footprint, HubForce, Scenario, SolverPath};
 use super::simulate::Simulation;
 use super::{ContactError, ContactInputs, ContactPoints, PenaltyLaw};
 use crate::modal_base::{Damping, DofKind, ModalBase};
@@ -117,6 +117,7 @@ impl Simulation {
         let dt = 1.0 / sc.sample_rate_hz;
         let n_steps = (sc.duration_s * sc.sample_rate_hz).round() as usize;
         let mut warnings = Vec::new();
+        warnings.extend(base.spin_mismatch(&[omega]));
 
         // Force directions per point: +y only (vertical, frictionless), else Cartesian
         // [y; x] (a model without lateral DOFs) or [y; x; z].

@@ -4,7 +4,7 @@
 //! is added to the step's instantaneous compliance, `u = (h₀ + G_res) F + r`, and the static
 //! rim reaction of that residual deformation to the rim-reaction wrench.
 
-use super::scenario::Scenario;
+use crate::scenario::params::Scenario;
 use super::{ContactError, ContactPoints};
 use crate::modal_base::ModalBase;
 use crate::Error;

@@ -11,7 +11,7 @@ use super::foh::{FohModal, OutputRows};
 use super::preload::StaticState;
 pub use super::residual::ResidualFlexibility;
 use super::friction::BrushSetup;
-use super::scenario::{NormalMode, Scenario};
+use crate::scenario::params::{NormalMode, Scenario};
 use super::stability::Stability;
 use super::stepper::Stepper;
 use super::{ContactPoints, PenaltyLaw};

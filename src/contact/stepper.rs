@@ -286,6 +286,12 @@ impl<'a> Stepper<'a> {
         }
     }
 
+    /// The brush of a run with friction (e.g. to keep its energy budget,
+    /// [`super::friction::Brush::keep_budget`]).
+    pub fn brush_mut(&mut self) -> Option<&mut super::friction::Brush> {
+        self.general.as_mut().and_then(|g| g.brush.as_mut())
+    }
+
     /// The probe displacements of the last finished step, m.
     pub fn probes(&self) -> &[f64] {
         &self.probe_buf

@@ -1,5 +1,6 @@
-//! Frequency domain: receptance, dispersion maps and the Green's functions of the contact
-//! patch (paper Eqs. 27–28, Sec. 3.3, Figs. 4–7; DESIGN.md §5–§6).
+//! Frequency domain, the third stage of the pipeline (modal_base ► rotation ► **frequency** ►
+//! contact ► output): receptance `H(ω, Ω) = Φ_r Z(ω)⁻¹ Φ_cᵀ`, dispersion maps and the Green's
+//! functions of the contact patch (paper Eqs. 27–28, Sec. 3.3, Figs. 4–7; DESIGN.md §5–§6).
 //!
 //! Stages, each in its own file:
 //!
@@ -29,7 +30,7 @@ pub mod receptance;
 pub use dispersion::{dispersion_map, DispersionMap, Side};
 pub use green::{GreenFunctions, GreenInfo, IfftOptions, Patch};
 pub use probe::{contact_node, parse_probe_spec, probe_rows, Direction, Probe};
-pub use receptance::{DirectReceptance, Foh, Method, PoleResidue, Poles};
+pub use receptance::{point_admittance, DirectReceptance, Foh, Method, PoleResidue, Poles};
 
 /// Errors of the frequency-domain stage.
 #[derive(Debug, thiserror::Error)]

@@ -147,6 +147,19 @@ pub fn contact_node(base: &ModalBase) -> usize {
     (0..base.nodes.len()).min_by(|&a, &b| base.nodes[a][1].total_cmp(&base.nodes[b][1])).unwrap_or(0)
 }
 
+/// Angle of a node from the contact point, degrees, positive downstream, in (−180, 180].
+pub fn angle_from_contact_deg(base: &ModalBase, node: usize, contact: usize, omega: f64) -> f64 {
+    let th = |n: usize| base.node_theta(n);
+    let d = (th(node) - th(contact) + std::f64::consts::PI).rem_euclid(crate::units::TWO_PI) - std::f64::consts::PI;
+    let d = d * crate::frequency::dispersion::downstream_sign(omega) as f64;
+    let deg = d.to_degrees();
+    if deg <= -180.0 + 1e-9 {
+        180.0
+    } else {
+        deg
+    }
+}
+
 /// Parse a `NODE:DIR` probe (DIR: radial, tangential, lateral, x, y, z) on `base`; `flag`
 /// names the option in the message (`--excite '1:q': unknown direction 'q' …`).
 pub fn parse_probe_spec(base: &ModalBase, flag: &str, s: &str) -> Result<(Probe, Direction), String> {

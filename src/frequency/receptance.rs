@@ -438,3 +438,17 @@ fn orthonormalise(y: &mut Mat<c64>) {
         }
     }
 }
+
+/// The point admittance `Y(ω) = iω H(ω, Ω)` of one probe row (drive and response at the same
+/// DOF, e.g. the tread centre line's radial DOF at the contact point), for each spin in `spins`
+/// at the angular frequencies `w` (rad/s): one curve per spin, by the modal path
+/// ([`Poles`] projected on the row).
+pub fn point_admittance(model: &RotatingModel, row: MatRef<'_, f64>, spins: &[f64], w: &[f64]) -> Result<Vec<Vec<c64>>, FrequencyError> {
+    spins
+        .iter()
+        .map(|&om| {
+            let h = Poles::new(model, om)?.project(row, row).sweep(w);
+            Ok(h.iter().zip(w).map(|(h, &wi)| c64::new(0.0, wi) * h[(0, 0)]).collect())
+        })
+        .collect()
+}

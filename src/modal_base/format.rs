@@ -3,7 +3,7 @@
 //!
 //! | member | dtype, shape | meaning |
 //! |---|---|---|
-//! | `header.json` | text | `{"format": "rolltyre-modal-base", "version": 1, "name", "description", "rolling_radius_m", "damping"}` |
+//! | `header.json` | text | `{"format": "rolltyre-modal-base", "version": 1, "name", "description", "rolling_radius_m", "damping"}`, and `"prestress_spin_rad_per_s"` (optional, default 0: absent from files without a spin prestress) |
 //! | `nodes` | f8 (n, 3) | deformed node coordinates in e1, m |
 //! | `nodes_undeformed` | f8 (n, 3) | undeformed node coordinates, m |
 //! | `dof_node`, `dof_kind` | i8 (ndof,) | node index and kind of each DOF row (0 ux, 1 uy, 2 uz, 3 rx, 4 ry, 5 rz, 6 scalar radial) |
@@ -18,7 +18,7 @@
 //! | `prestress_kg1`, `prestress_rim`, `prestress_growth`, `prestress_hoop` | f8 (m, m), (6, m), (ndof,), (2,) | centrifugal prestress per Ω²: modal geometric stiffness, its rim reactions, the steady displacement (m·s²), and [hoop tension N·s², hoop share c] (optional, together) |
 //! | `fe_ground` | f8 (4,) | a loaded base's FE ground contact: [fx, fy, fz] of the ground on the tyre (N) and the ground's height y (m) (optional) |
 
-use super::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
+use crate::files::npz::{from_npz_bytes, to_npz_bytes, Member, NpyArray, NpyData};
 use super::{CircLine, ContactCandidate, CsrMatrix, Damping, Dof, DofKind, ModalBase, ModalBaseError};
 use faer::Mat;
 use std::collections::BTreeMap;
@@ -35,6 +35,15 @@ struct Header {
     description: String,
     rolling_radius_m: f64,
     damping: Damping,
+    /// |Ω| of the prestress the modes hold (a CalculiX base made spinning), rad/s; written
+    /// only when non-zero, so that other bases' headers, and files older than the field,
+    /// stay as they were.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    prestress_spin_rad_per_s: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 fn csr_members(prefix: &str, a: &CsrMatrix, out: &mut Vec<(String, Member)>) {
@@ -62,6 +71,7 @@ pub fn to_bytes(base: &ModalBase) -> Vec<u8> {
         description: base.description.clone(),
         rolling_radius_m: base.rolling_radius_m,
         damping: base.damping.clone(),
+        prestress_spin_rad_per_s: base.prestress_spin_rad_per_s,
     };
     let mut m: Vec<(String, Member)> = Vec::new();
     m.push(("header.json".into(), Member::Raw(serde_json::to_vec_pretty(&header).unwrap())));
@@ -107,14 +117,14 @@ pub fn to_bytes(base: &ModalBase) -> Vec<u8> {
 
 /// Write a modal base atomically.
 pub fn save(base: &ModalBase, path: &Path) -> Result<(), ModalBaseError> {
-    crate::fsutil::atomic_write(path, &to_bytes(base))
+    crate::files::atomic::atomic_write(path, &to_bytes(base))
         .map_err(|source| ModalBaseError::Io { path: path.to_path_buf(), source })
 }
 
 /// Read and validate a modal base.
 pub fn load(path: &Path) -> Result<ModalBase, ModalBaseError> {
-    let bytes = crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| match e {
-        crate::input::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
+    let bytes = crate::files::limits::read_bytes(path, crate::files::limits::MAX_DATA_FILE_BYTES).map_err(|e| match e {
+        crate::files::limits::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
         other => ModalBaseError::Format { path: path.to_path_buf(), message: other.to_string() },
     })?;
     from_bytes(&bytes, path)
@@ -283,10 +293,40 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<ModalBase, ModalBaseError
         damping: header.damping,
         prestress,
         fe_ground,
+        prestress_spin_rad_per_s: header.prestress_spin_rad_per_s,
     };
     base.validate(1e-6).map_err(|e| match e {
         ModalBaseError::Invalid { message, .. } => r.err(message),
         other => other,
     })?;
     Ok(base)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_prestress_spin_round_trips_and_old_headers_read_as_zero() {
+        let mut base = crate::modal_base::ring_analytic::build("ring", &Default::default(), Damping::None).unwrap();
+        let plain = to_bytes(&base);
+        let back = from_bytes(&plain, Path::new("plain.npz")).unwrap();
+        assert_eq!(back.prestress_spin_rad_per_s, 0.0);
+        // A spinless base writes no field: the header is what older versions wrote.
+        let members = from_npz_bytes(&plain).unwrap();
+        let Some(Member::Raw(h)) = members.get("header.json") else { panic!("no header") };
+        assert!(!String::from_utf8_lossy(h).contains("prestress_spin"));
+        base.prestress_spin_rad_per_s = 62.5;
+        let back = from_bytes(&to_bytes(&base), Path::new("spin.npz")).unwrap();
+        assert_eq!(back.prestress_spin_rad_per_s, 62.5);
+        // Runs within 10 % of the spin are quiet; others get one line.
+        assert!(base.spin_mismatch(&[-62.5, 60.0, 68.0]).is_none());
+        let w = base.spin_mismatch(&[-50.0]).expect("a warning at 80 % of the spin");
+        assert!(w.contains("62.5 rad/s") && w.contains("|Ω| = 50.0 rad/s") && !w.contains('\n'), "{w}");
+        let w = base.spin_mismatch(&[10.0, 62.5, 100.0]).unwrap();
+        assert!(w.contains("2 spins with |Ω| in 10.0–100.0 rad/s"), "{w}");
+        base.prestress_spin_rad_per_s = -1.0;
+        let e = from_bytes(&to_bytes(&base), Path::new("bad.npz")).err().unwrap().to_string();
+        assert!(e.contains("prestress spin"), "{e}");
+    }
 }

@@ -1,4 +1,6 @@
-//! Modal bases: what every source of modes provides (DESIGN.md §3).
+//! Modal bases, the first stage of the pipeline (**modal_base** ► rotation ► frequency ►
+//! contact ► output): what every source of modes provides (DESIGN.md §3), the non-rotating
+//! tyre's `K φ_k = ω_k² M φ_k` solved or imported.
 //!
 //! A [`ModalBase`] holds the *deformed, non-rotating* tyre's geometry in the model frame e1,
 //! a DOF map, the circumferential lines with each node's material angle θ, `m`
@@ -15,7 +17,6 @@ pub mod calculix;
 mod classify;
 pub mod format;
 mod model_file;
-pub mod npz;
 pub mod ranges;
 pub mod residual;
 pub mod ring_analytic;
@@ -225,7 +226,8 @@ impl Damping {
 /// Centrifugal prestress of the steadily spinning tyre, per Ω² (DESIGN.md §4): the spinning
 /// state is the static state plus `Ω² growth`, carrying the hoop tension `Ω² N₁`; its geometric
 /// stiffness `Ω² K_G1` is part of K(Ω). Built-in FE rings compute it; other bases carry none
-/// (for CalculiX its source would be a static step with a centrifugal load: not built yet).
+/// (a CalculiX base holds the prestress of one spin in its modes instead:
+/// [`ModalBase::prestress_spin_rad_per_s`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpinPrestress {
     /// `Φᵀ K_G1 Φ`, m × m, s²·(1/s²) = 1 per (rad/s)²: the modal geometric stiffness per Ω².
@@ -289,6 +291,11 @@ pub struct ModalBase {
     pub prestress: Option<SpinPrestress>,
     /// The FE ground contact, for a base imported from a run with ground contact.
     pub fe_ground: Option<FeGround>,
+    /// |Ω| (rad/s) whose centrifugal prestress the modes already hold: a CalculiX base made
+    /// with `fe torus --spin-rad-per-s` (its static step spins the tyre, so `omega_rad_per_s`
+    /// and Φ carry that speed's stress stiffening and growth, not its spin softening). 0 for
+    /// every other base; runs at another speed are warned about ([`ModalBase::spin_mismatch`]).
+    pub prestress_spin_rad_per_s: f64,
 }
 
 /// A contact candidate's outward normal against the geometry: finite, of unit length (within
@@ -320,6 +327,28 @@ impl ModalBase {
         self.phi.ncols()
     }
 
+    /// The one-line warning for runs at the spins `spins_rad_per_s` on a base whose modes hold
+    /// the prestress of one spin ([`ModalBase::prestress_spin_rad_per_s`] > 0): `Some` when
+    /// any |Ω| differs from that spin by more than 10 %, `None` otherwise (and always for a
+    /// base without a spin prestress).
+    pub fn spin_mismatch(&self, spins_rad_per_s: &[f64]) -> Option<String> {
+        let b = self.prestress_spin_rad_per_s;
+        if b <= 0.0 {
+            return None;
+        }
+        let off: Vec<f64> = spins_rad_per_s.iter().map(|w| w.abs()).filter(|w| (w - b).abs() > 0.1 * b).collect();
+        if off.is_empty() {
+            return None;
+        }
+        let (lo, hi) = off.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &w| (lo.min(w), hi.max(w)));
+        let at = if off.len() == 1 { format!("|Ω| = {lo:.1} rad/s") } else { format!("{} spins with |Ω| in {lo:.1}–{hi:.1} rad/s", off.len()) };
+        Some(format!(
+            "'{}' holds the centrifugal prestress of {b:.1} rad/s ({:.1} km/h): {at} differs from it by more than 10 % (the modes' hoop tension and growth belong to that speed; rebuild the base with fe torus --spin-rad-per-s)",
+            self.name,
+            crate::units::m_per_s_to_kmh(b * self.rolling_radius_m)
+        ))
+    }
+
     /// Keep the first `m` modes (frequencies, shapes and rim reactions); `m` ≥ the base's
     /// count keeps everything.
     pub fn truncate_modes(&mut self, m: usize) {
@@ -340,6 +369,15 @@ impl ModalBase {
     /// Number of degrees of freedom.
     pub fn n_dofs(&self) -> usize {
         self.dofs.len()
+    }
+
+    /// The displacement of every DOF, `u = Φη`, for modal coordinates `eta` (m) into `u`
+    /// (DOFs), in the DOFs' own components (Cartesian or radial).
+    pub fn displacement_into(&self, eta: &[f64], u: &mut [f64]) {
+        let m = self.n_modes();
+        for (i, ui) in u.iter_mut().enumerate() {
+            *ui = (0..m).map(|k| self.phi[(i, k)] * eta[k]).sum();
+        }
     }
 
     /// Row of `phi` for (node, kind), if that DOF exists. Linear scan over the node's DOFs
@@ -417,6 +455,15 @@ impl ModalBase {
                 return Err(bad(format!("contact candidate on node {} out of range", c.node)));
             }
             check_normal(&self.nodes_undeformed[c.node], &c.normal).map_err(|why| bad(format!("contact candidate {i} (node {}): normal {:?} {why}", c.node, c.normal)))?;
+        }
+        let spin = self.prestress_spin_rad_per_s;
+        if !(spin.is_finite() && spin >= 0.0) {
+            return Err(bad(format!("prestress spin {spin} rad/s must be finite and ≥ 0")));
+        }
+        if spin > 0.0 && self.prestress.is_some() {
+            // The modes already hold the spinning state's stress stiffening: a K_G1 on top
+            // would count it twice.
+            return Err(bad("a base prestressed by its spin (prestress_spin_rad_per_s) cannot also carry a centrifugal prestress per Ω² (prestress_kg1)".into()));
         }
         if let Some(p) = &self.prestress {
             let ok = p.kg1.nrows() == m && p.kg1.ncols() == m && p.rim_kg1.nrows() == 6 && p.rim_kg1.ncols() == m && p.growth.len() == ndof;

@@ -91,8 +91,8 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 /// Load a TOML model file.
 pub fn load_model_file(path: &Path) -> Result<ModalBase, ModalBaseError> {
-    let text = crate::input::read_text(path, crate::input::MAX_TOML_BYTES).map_err(|e| match e {
-        crate::input::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
+    let text = crate::files::limits::read_text(path, crate::files::limits::MAX_TOML_BYTES).map_err(|e| match e {
+        crate::files::limits::LimitError::Io(source) => ModalBaseError::Io { path: path.to_path_buf(), source },
         other => ModalBaseError::ModelFile { path: path.to_path_buf(), message: other.to_string() },
     })?;
     parse_model_file(path, &text)?.build()

@@ -169,5 +169,6 @@ pub fn build(name: &str, p: &RingAnalyticParams, damping: Damping) -> Result<Mod
         damping,
         prestress: None,
         fe_ground: None,
+        prestress_spin_rad_per_s: 0.0,
     })
 }

@@ -468,5 +468,6 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
         damping,
         prestress,
         fe_ground: None,
+        prestress_spin_rad_per_s: 0.0,
     })
 }

@@ -4,7 +4,8 @@ use super::nvh_plots::{psd_plot, third_octave_plot};
 use super::plot::{xy_plot, Series};
 use super::spectrum::{default_segment_len, order_spectrum, third_octave_levels, welch_psd, BandLevel, Psd};
 use super::OutputError;
-use crate::contact::simulate::{HubRecord, RunOutput, Simulation};
+use crate::contact::result::RunResult;
+use crate::contact::simulate::HubRecord;
 use plotters::style::RGBColor;
 use serde::Serialize;
 use std::io::Write;
@@ -28,7 +29,7 @@ pub const WHEEL_HEADER: &str = "wheel_speed_rad_per_s,wheel_angle_rad,slip_ratio
 pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputError> {
     let moving = records.iter().any(|r| r.hub.is_some());
     let wheel = records.iter().any(|r| r.wheel.is_some());
-    crate::fsutil::atomic_write_with(path, |w| {
+    crate::files::atomic::atomic_write_with(path, |w| {
         write!(w, "{HUB_CSV_HEADER}")?;
         if wheel {
             write!(w, ",{WHEEL_HEADER}")?;
@@ -72,7 +73,7 @@ pub fn write_hub_csv(path: &Path, records: &[HubRecord]) -> Result<(), OutputErr
         }
         Ok(())
     })
-    .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+    .map_err(OutputError::io(path))
 }
 
 /// Mean and RMS (about the mean) of one channel.
@@ -271,7 +272,8 @@ pub fn spectra_summary(records: &[HubRecord], fs: f64) -> SpectraSummary {
 }
 
 /// Summarise a run.
-pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
+pub fn summarise(run: &RunResult) -> Summary {
+    let out = run.output;
     let r = &out.records;
     let ch = |k: usize| stat(r.iter().map(move |x| x.wrench[k]));
     let fz = ch(2);
@@ -279,25 +281,25 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
     let fzmax = r.iter().map(|x| x.wrench[2].abs()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
     let mom = r.iter().map(|x| (x.wrench[2] - x.fz_momentum_n).abs()).fold(0.0, f64::max) / fzmax;
     let simulated = r.last().map(|x| x.t_s).unwrap_or(0.0);
-    let hub = sim.statics.hub_height_m.abs().max(1e-9);
+    let hub = run.statics.hub_height_m.abs().max(1e-9);
     // A prescribed spin takes the rolling resistance as a moment (the rig's drive torque, −My);
     // a free wheel turns with My = −T, and the resistance is the horizontal force, −Fx.
-    let rr_force = if sim.free_spin.is_some() { -ch(0).mean } else { -my.mean / hub };
-    let sc = &sim.scenario;
+    let rr_force = if run.free_wheel { -ch(0).mean } else { -my.mean / hub };
+    let sc = run.scenario;
     Summary {
         scenario: sc.source.display().to_string(),
-        tyre: sim.base.name.clone(),
+        tyre: run.base.name.clone(),
         solver: format!("{:?}", sc.solver).to_lowercase(),
         formulation: sc.formulation.as_str().into(),
         speed_kmh: sc.speed_kmh,
-        spin_rad_per_s: sim.omega_rad_per_s,
+        spin_rad_per_s: run.omega_rad_per_s,
         duration_s: sc.duration_s,
         sample_rate_hz: sc.sample_rate_hz,
         steps: r.len(),
-        contact_points: sim.points.len(),
-        static_load_n: sim.statics.total_n,
-        static_hub_height_m: sim.statics.hub_height_m,
-        static_points_in_contact: sim.statics.forces_n.iter().filter(|f| **f > 0.0).count(),
+        contact_points: run.points.len(),
+        static_load_n: run.statics.total_n,
+        static_hub_height_m: run.statics.hub_height_m,
+        static_points_in_contact: run.statics.forces_n.iter().filter(|f| **f > 0.0).count(),
         fx_n: ch(0),
         fy_n: ch(1),
         fz_n: fz,
@@ -311,42 +313,42 @@ pub fn summarise(sim: &Simulation, out: &RunOutput) -> Summary {
         rolling_resistance_coefficient: if fz.mean != 0.0 { rr_force / fz.mean } else { 0.0 },
         rolling_resistance_origin: if sc.contact.friction.mu > 0.0 { ROLLING_RESISTANCE_ORIGIN_FRICTION } else { ROLLING_RESISTANCE_ORIGIN }.into(),
         mean_minus_fx_n: -ch(0).mean,
-        contact_normal: format!("{:?}", sim.normal_mode).to_lowercase(),
+        contact_normal: format!("{:?}", run.normal_mode).to_lowercase(),
         friction_mu: sc.contact.friction.mu,
         mean_shear_force_n: r.iter().map(|x| x.shear_force_n).sum::<f64>() / r.len().max(1) as f64,
         mean_friction_power_w: r.iter().map(|x| x.friction_power_w).sum::<f64>() / r.len().max(1) as f64,
-        contact_stability_rho: sim.stability.rho_normal,
-        friction_stability_rho: sim.stability.rho_tangential,
-        contact_resonance_hz: sim.stability.contact_resonance_hz,
+        contact_stability_rho: run.stability.rho_normal,
+        friction_stability_rho: run.stability.rho_tangential,
+        contact_resonance_hz: run.stability.contact_resonance_hz,
         newton_iterations_total: out.newton_total,
         newton_iterations_mean: out.newton_total as f64 / r.len().max(1) as f64,
         newton_iterations_max: out.newton_max,
         newton_worst_residual_n: out.newton_worst_residual_n,
         momentum_check_rel: mom,
-        critical_speed_kmh: sim.critical_speed_kmh,
-        highest_frequency_hz: sim.highest_frequency_hz,
+        critical_speed_kmh: run.critical_speed_kmh,
+        highest_frequency_hz: run.highest_frequency_hz,
         wall_time_s: out.wall_s,
         real_time_factor: if out.wall_s > 0.0 { simulated / out.wall_s } else { f64::INFINITY },
         cut_short_at_s: out.cut_short_at_s,
         stopped_by: out.stopped_by.clone(),
-        warnings: sim.warnings.clone(),
-        hub: sim.hub.as_ref().map(|h| {
+        warnings: run.warnings.to_vec(),
+        hub: run.moving_hub.map(|h| {
             let hs = |k: fn(&crate::contact::hub::HubSample) -> f64| stat(r.iter().map(move |x| x.hub.as_ref().map(k).unwrap_or(0.0)));
             let acc: Vec<f64> = r.iter().map(|x| x.hub.map(|h| h.sprung_acc_m_per_s2).unwrap_or(0.0)).collect();
             HubSummary {
                 kind: sc.hub.kind().into(),
                 sprung_mass_kg: h.sprung_mass_kg,
-                tyre_mass_kg: h.participation.tyre_mass_kg,
+                tyre_mass_kg: h.tyre_mass_kg,
                 sprung_acc_rms_m_per_s2: hs(|h| h.sprung_acc_m_per_s2).rms_fluctuation,
                 sprung_acc_rms_wk_m_per_s2: crate::output::comfort::wk_weighted_rms(&acc, sc.sample_rate_hz),
                 hub_y_m: hs(|h| h.y_m),
                 hub_x_m: hs(|h| h.x_m),
                 suspension_force_n: hs(|h| h.suspension_force_n),
-                mean_fz_over_static: fz.mean / sim.statics.total_n,
+                mean_fz_over_static: fz.mean / run.statics.total_n,
             }
         }),
         spectra: spectra_summary(r, sc.sample_rate_hz),
-        wheel: wheel_summary(r, sim.free_spin.is_some(), sim.speed_m_per_s, sim.base.rolling_radius_m),
+        wheel: wheel_summary(r, run.free_wheel, run.speed_m_per_s, run.base.rolling_radius_m),
     }
 }
 

@@ -52,7 +52,7 @@ pub fn plot_kind(path: &Path) -> Result<PlotKind, OutputError> {
 }
 
 /// Render with `draw` to PNG or SVG at `path`, size in pixels. The picture is drawn and
-/// encoded in memory, then written atomically ([`crate::fsutil::atomic_write`]), so a failing
+/// encoded in memory, then written atomically ([`crate::files::atomic::atomic_write`]), so a failing
 /// disk is an I/O error naming the file (exit code 1) and never leaves a partial plot.
 /// `draw` is called with a drawing area of either backend through the two closures.
 pub fn render(
@@ -75,7 +75,7 @@ pub fn render(
             svg.into_bytes()
         }
     };
-    crate::fsutil::atomic_write(path, &bytes).map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+    crate::files::atomic::atomic_write(path, &bytes).map_err(OutputError::io(path))
 }
 
 /// PNG encoding of an RGB8 buffer of `size` pixels (in memory).

@@ -24,16 +24,16 @@ impl CsvTable {
 
 /// Write `table` to `path` atomically.
 pub fn write_csv(path: &Path, table: &CsvTable) -> Result<(), OutputError> {
-    crate::fsutil::atomic_write_with(path, |w| {
+    crate::files::atomic::atomic_write_with(path, |w| {
         writeln!(w, "{}", table.header.join(","))?;
         for (i, r) in table.rows.iter().enumerate() {
             if i % 4096 == 0 {
                 crate::interrupt::checkpoint("csv-rows");
-                crate::fsutil::poll_interrupt()?;
+                crate::files::atomic::poll_interrupt()?;
             }
             writeln!(w, "{}", r.join(","))?;
         }
         Ok(())
     })
-    .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+    .map_err(OutputError::io(path))
 }

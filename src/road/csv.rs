@@ -102,7 +102,7 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
             writeln!(w, "s_m,height_m")?;
             for i in 0..p.s.len() {
                 if i % 4096 == 0 {
-                    crate::fsutil::poll_interrupt()?;
+                    crate::files::atomic::poll_interrupt()?;
                 }
                 writeln!(w, "{},{}", round_trip(p.s.node(i), 6), round_trip(p.height_m[i], 9))?;
             }
@@ -116,7 +116,7 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
             let nz = g.z.len();
             for i in 0..g.s.len() {
                 if i % 4096 == 0 {
-                    crate::fsutil::poll_interrupt()?;
+                    crate::files::atomic::poll_interrupt()?;
                 }
                 write!(w, "{}", round_trip(g.s.node(i), 6))?;
                 for j in 0..nz {
@@ -139,6 +139,6 @@ fn write_csv_to(road: &Road, w: &mut impl Write) -> std::io::Result<()> {
 
 /// Write the road as CSV atomically.
 pub fn write_csv(road: &Road, path: &Path) -> Result<(), RoadError> {
-    crate::fsutil::atomic_write_with(path, |w| write_csv_to(road, w))
+    crate::files::atomic::atomic_write_with(path, |w| write_csv_to(road, w))
         .map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
 }

@@ -1,4 +1,5 @@
-//! Roads: the profiles and surfaces the tyre rolls over.
+//! Roads: the profiles and surfaces the tyre rolls over, the contact stage's other input
+//! (beside the rotating tyre): the height `h(s, z)` under each contact point at each step.
 //!
 //! A [`Road`] answers the height `h(s, z)` (m, +y up) at road coordinate `s` (m from the first
 //! sample, along the direction of travel) and lateral offset `z` (m from the centre line, +z to
@@ -27,9 +28,11 @@
 //! **Lateral sign.** OpenCRG's `v` is positive to the *left* of the reference line; our `z` is
 //! positive to the *right*, so `z = −v` and `s = u − u_start`.
 //!
-//! Analysis: [`iso8608`] (classes, seeded generator, Welch PSD, class fit) and [`iri`]
-//! (International Roughness Index, Golden Car, ASTM E1926).
+//! Analysis: [`iso8608`] (classes, seeded generator, Welch PSD, class fit), [`iri`]
+//! (International Roughness Index, Golden Car, ASTM E1926), and [`analysis`], which applies
+//! both to a road's centre line.
 
+pub mod analysis;
 mod axis;
 mod compose;
 pub mod crg;
@@ -93,7 +96,7 @@ impl RoadError {
 pub fn load_road(path: &Path) -> Result<Road, RoadError> {
     match road_format(path)? {
         Format::Crg => crg::read_crg(path, &read_bytes(path)?),
-        Format::RoadToml => parse_road(path, read_text_max(path, crate::input::MAX_TOML_BYTES)?.as_bytes()),
+        Format::RoadToml => parse_road(path, read_text_max(path, crate::files::limits::MAX_TOML_BYTES)?.as_bytes()),
         _ => parse_road(path, read_text(path)?.as_bytes()),
     }
 }
@@ -135,7 +138,7 @@ fn road_format(path: &Path) -> Result<Format, RoadError> {
 /// (text formats get the same UTF-8 and line-length checks). `path` only names the file in
 /// errors and resolves relative paths of a `.road.toml`.
 pub fn parse_road(path: &Path, bytes: &[u8]) -> Result<Road, RoadError> {
-    let text = || crate::input::text_from_bytes(bytes).map_err(|e| limit_error(path, e));
+    let text = || crate::files::limits::text_from_bytes(bytes).map_err(|e| limit_error(path, e));
     match road_format(path)? {
         Format::RoadToml => {
             let spec = parse_road_toml(path, text()?)?;
@@ -158,8 +161,8 @@ pub fn parse_road(path: &Path, bytes: &[u8]) -> Result<Road, RoadError> {
     }
 }
 
-fn limit_error(path: &Path, e: crate::input::LimitError) -> RoadError {
-    use crate::input::LimitError as L;
+fn limit_error(path: &Path, e: crate::files::limits::LimitError) -> RoadError {
+    use crate::files::limits::LimitError as L;
     match e {
         L::Io(source) => RoadError::Io { path: path.to_path_buf(), source },
         L::NotUtf8 { offset, line } => RoadError::byte(path, offset, format!("(line {line}) not valid UTF-8 text")),
@@ -169,17 +172,17 @@ fn limit_error(path: &Path, e: crate::input::LimitError) -> RoadError {
 }
 
 pub(crate) fn read_bytes(path: &Path) -> Result<Vec<u8>, RoadError> {
-    crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
+    crate::files::limits::read_bytes(path, crate::files::limits::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
 }
 
 /// The file as UTF-8 text; invalid UTF-8 is reported with its byte offset and line, a line
-/// longer than [`crate::input::MAX_LINE_BYTES`] with its line, before the rest is read.
+/// longer than [`crate::files::limits::MAX_LINE_BYTES`] with its line, before the rest is read.
 pub(crate) fn read_text(path: &Path) -> Result<String, RoadError> {
-    read_text_max(path, crate::input::MAX_DATA_FILE_BYTES)
+    read_text_max(path, crate::files::limits::MAX_DATA_FILE_BYTES)
 }
 
 fn read_text_max(path: &Path, max: u64) -> Result<String, RoadError> {
-    crate::input::read_text(path, max).map_err(|e| limit_error(path, e))
+    crate::files::limits::read_text(path, max).map_err(|e| limit_error(path, e))
 }
 
 /// Build a 2D profile from (s, h) rows read from `path`; `lines[k]` is the file line of row

@@ -28,7 +28,7 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
                 draw(&root, d).map_err(|e| err(e.to_string()))?;
                 root.present().map_err(|e| err(e.to_string()))?;
             }
-            crate::fsutil::atomic_write(path, svg.as_bytes()).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
+            crate::files::atomic::atomic_write(path, svg.as_bytes()).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
         }
         "png" => {
             crate::output::plot::ensure_font().map_err(err)?;
@@ -47,7 +47,7 @@ pub fn plot_road(path: &Path, d: &PlotData) -> Result<(), RoadError> {
                     .write_image(&rgb, size.0, size.1, image::ColorType::Rgb8)
                     .map_err(|e| err(format!("PNG encoding: {e}")))?;
             }
-            crate::fsutil::atomic_write(path, &bytes).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
+            crate::files::atomic::atomic_write(path, &bytes).map_err(|source| RoadError::Write { path: path.to_path_buf(), source })
         }
         _ => Err(err(format!("plot file extension '.{ext}': expected .png or .svg"))),
     }

@@ -1,4 +1,7 @@
-//! The rotating modal model (paper Eqs. 22–25, Appendix A; DESIGN.md §4).
+//! The rotating modal model (paper Eqs. 22–25, Appendix A; DESIGN.md §4), the second stage of
+//! the pipeline (modal_base ► **rotation** ► frequency ► contact ► output): the modal base
+//! moved to the fixed (Eulerian) frame, where the spin Ω enters as gyroscopic and rotational
+//! stiffness matrices.
 //!
 //! A material point passing the spatial angle β has the fixed-frame displacement u₁(β, t);
 //! its acceleration is (∂/∂t + Ω ∂/∂β)² u₁. With `u₁ = Φ η` and `G = ∂/∂θ` along each node's

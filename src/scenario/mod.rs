@@ -7,10 +7,14 @@
 //!                   load_inputs ──► ContactInputs { modal base, road } ──► Simulation::new ──► run
 //! ```
 //!
-//! The scenario's parameter types (`[contact]`, `[output]`, `[wheel]`, …) are re-exported
-//! here; [`Simulation::prepare`] is the one-call form (load, then build).
+//! The scenario's parameter types (`[contact]`, `[output]`, `[wheel]`, …) live in [`params`],
+//! the documented default scenario in `default.toml` beside it ([`DEFAULT_SCENARIO`]); the
+//! main ones are re-exported here. [`Simulation::prepare`] is the one-call form (load, then
+//! build).
 
-pub use crate::contact::scenario::{
+pub mod params;
+
+pub use params::{
     apply_overrides, ContactParams, Footprint, McapOutput, OutputParams, RoadRef, RoadSpecToml, Scenario, SolverPath, DEFAULT_SCENARIO,
 };
 pub use crate::contact::ContactInputs;

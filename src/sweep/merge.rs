@@ -70,8 +70,8 @@ pub fn collect(dirs: &[PathBuf]) -> Result<Merged, String> {
 /// Merge `dirs` into `out` (`sweep.csv`, `sweep.json`, `sweep.png`).
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, crate::Error> {
     let merged = collect(dirs).map_err(crate::Error::Usage)?;
-    crate::fsutil::refuse_existing(plan_sweep_outputs(out)).map_err(|e| crate::Error::Usage(e.to_string()))?;
-    std::fs::create_dir_all(out).map_err(|source| crate::output::OutputError::Io { path: out.to_path_buf(), source })?;
+    crate::files::atomic::refuse_existing(plan_sweep_outputs(out)).map_err(|e| crate::Error::Usage(e.to_string()))?;
+    std::fs::create_dir_all(out).map_err(crate::output::OutputError::io(out))?;
     super::record::write_tables(out, &merged.records)?;
     super::record::plot_sweep(out, &merged.records)?;
     Ok(merged)

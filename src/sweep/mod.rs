@@ -1,4 +1,5 @@
-//! Sweeps over speeds × roads, split over processes and machines.
+//! Sweeps over speeds × roads, split over processes and machines: many runs of the whole
+//! pipeline (scenario ► … ► contact ► output), one per case, and the tables over them.
 //!
 //! A sweep is a fixed, ordered list of runs (roads outer, speeds inner); run k belongs to
 //! shard `k mod N` ([`Shard`]: `--shard I/N` or a scheduler's array index). Each run leaves its
@@ -7,10 +8,12 @@
 //! [`merge`] builds the sweep's tables from any set of folders: byte for byte the tables one
 //! process writes for the whole sweep.
 
+mod cases;
 mod merge;
 mod record;
 mod shard;
 
+pub use cases::{cases, road_label, Case};
 pub use merge::{collect, merge, Merged};
 pub use record::{plan_id, plan_sweep_outputs, plot_sweep, write_tables, RunRecord, Status, HEADER, RECORD_FILE};
 pub use shard::{Shard, SCHEDULER_VARIABLES};

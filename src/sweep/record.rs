@@ -166,7 +166,7 @@ pub fn write_tables(dir: &Path, records: &[RunRecord]) -> Result<(), OutputError
     write_csv(&dir.join("sweep.csv"), &t)?;
     let entries: Vec<&serde_json::Value> = records.iter().map(|r| &r.entry).collect();
     let path = dir.join("sweep.json");
-    crate::fsutil::atomic_write(&path, &serde_json::to_vec_pretty(&entries).unwrap()).map_err(|source| OutputError::Io { path, source })?;
+    crate::files::atomic::atomic_write(&path, &serde_json::to_vec_pretty(&entries).unwrap()).map_err(|source| OutputError::Io { path, source })?;
     Ok(())
 }
 

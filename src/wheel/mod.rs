@@ -1,5 +1,7 @@
 //! The wheel as a rigid body: the hub's boundary condition (`[hub]`: a fixed axle, prescribed
-//! motion, or a quarter car) coupled to the tyre's modes (DESIGN.md §7b).
+//! motion, or a quarter car) coupled to the tyre's modes (DESIGN.md §7b), and the rim's spin
+//! (`[wheel]`); the contact stage steps them with the tyre as one system
+//! `M q̈ + C q̇ + K q = B u`.
 //!
 //! * [`suspension`]: the quarter car's parameters (typical passenger-car values) and the closed
 //!   form of its 2-DOF system.

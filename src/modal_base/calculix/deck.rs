@@ -1,18 +1,29 @@
 //! CalculiX input decks for revolved tyre sections (`rolltyre fe torus`, `rolltyre fe revolve`).
 //!
-//! The tyre's nodes and elements come from [`super::mesh::revolve`]; this module writes them
-//! with their node and element sets, materials and steps, and adds the ground block.
+//! The tyre's nodes and elements come from [`super::mesh::revolve`], the ground block's from
+//! [`super::ground`]; this module writes them with their node and element sets, materials,
+//! contact pair and steps.
 //!
 //! Steps: (1) inflation, `*STATIC` with NLGEOM and pressure on face S1 of the innermost layer
 //! (CalculiX applies distributed pressure as a follower load in a geometrically nonlinear step);
 //! (2, optional) a flat ground block pressed up against the tread through a node-to-surface
 //! contact pair with a linear pressure–overclosure law; (3) `*FREQUENCY` as a perturbation
 //! about the final state, `STORAGE=YES` so that the `.eig` file keeps the eigenvalues and
-//! mass-normalised eigenvectors in double precision. The companion deck (`*_mat.inp`) differs
-//! only in `SOLVER=MATRIXSTORAGE` in the last step: CalculiX then writes the mass and stiffness
-//! matrices (`.mas`, `.sti`, `.dof`) and stops.
+//! mass-normalised eigenvectors in double precision.
+//!
+//! With a spin (`StepParams::spin_rad_per_s` = Ω > 0) step 1 also carries the centrifugal
+//! load `*DLOAD … CENTRIF, Ω²` about the axle (z through the origin), and the frequency step
+//! starts with `*DLOAD, OP=NEW` restating the pressure only: the perturbation stiffness then
+//! holds the stress stiffness and the large-deformation stiffness of the spinning state, but
+//! not ccx's spin softening `−Ω² M⊥` (the centrifugal load's own stiffness contribution, which
+//! ccx adds whenever a CENTRIF load is active in a frequency step); the rotating model's S₂
+//! counts that once. Without a spin the deck is what it was, byte for byte.
+//!
+//! The companion deck (`*_mat.inp`) differs only in `SOLVER=MATRIXSTORAGE` in the last step:
+//! CalculiX then writes the mass and stiffness matrices (`.mas`, `.sti`, `.dof`) and stops.
 
 pub use super::mesh::SectionNode;
+use super::ground::{self, ground_block};
 use super::mesh::{revolve, Revolved, SectionGrid};
 use super::params::StepParams;
 use super::CalculixError;
@@ -45,6 +56,13 @@ pub struct RevolveInfo {
     /// Step numbers: static steps and the frequency step.
     pub static_steps: usize,
     pub modes: usize,
+    /// Spin of the prestress (the static step's centrifugal load), rad/s; absent when 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub spin_rad_per_s: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// A complete deck: the main job, its matrix-storage companion and the revolve description.
@@ -88,6 +106,10 @@ pub fn build_deck_graded(
     }
     if !(steps.pressure_pa.is_finite() && steps.pressure_pa >= 0.0) {
         return Err(bad(format!("pressure {} Pa must be finite and ≥ 0", steps.pressure_pa)));
+    }
+    let spin = steps.spin_rad_per_s;
+    if !(spin.is_finite() && spin >= 0.0) {
+        return Err(bad(format!("steps.spin_rad_per_s = {spin}: must be finite and ≥ 0")));
     }
     let mesh = revolve(sec, n_circ, theta_grid);
     let ni = 2 * n_circ;
@@ -145,81 +167,56 @@ pub fn build_deck_graded(
     let _ = writeln!(model, "*BOUNDARY\nRIM, 1, 3");
     let mut ground_nodes = Vec::new();
     if let Some(g) = &steps.ground {
-        for (name, v) in [("deflection_m", g.deflection_m), ("gap_m", g.gap_m), ("contact_stiffness_pa_per_m", g.contact_stiffness_pa_per_m)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(bad(format!("ground.{name} = {v} must be a finite number > 0")));
-            }
-        }
-        // The tread can be pressed in by less than the section's height (tread to rim): a
-        // larger deflection puts the ground through the rim (and far beyond the linear range).
-        let inner_radius = sec.points.iter().map(|p| p[0]).fold(f64::INFINITY, f64::min);
-        let section_height = outer_radius - inner_radius;
-        if g.deflection_m >= section_height {
-            return Err(bad(format!(
-                "ground deflection {} mm must be smaller than the section height {:.1} mm (tread to rim): the ground would pass through the rim",
-                g.deflection_m * 1e3,
-                section_height * 1e3
-            )));
-        }
-        // A block of 8-node bricks under the tyre, fixed, its top face at y = −R − gap.
-        let half_x = 0.6 * outer_radius;
-        let zs: Vec<f64> = sec.points.iter().map(|p| p[1]).collect();
-        let (zmin, zmax) = zs.iter().fold((f64::MAX, f64::MIN), |(a, b), &z| (a.min(z), b.max(z)));
-        let half_z = 0.6 * (zmax - zmin).max(1e-3);
-        let zc = 0.5 * (zmax + zmin);
-        let (nx, nz) = (8usize, 4usize);
-        let ytop = -outer_radius - g.gap_m;
-        let thick = 0.02 * outer_radius;
-        let gid = |ix: usize, iz: usize, iy: usize| n_tyre + 1 + iy * (nx + 1) * (nz + 1) + iz * (nx + 1) + ix;
+        let block = ground_block(sec, g, n_tyre, n_el).map_err(bad)?;
         let _ = writeln!(model, "*NODE, NSET=NGROUND");
-        for iy in 0..2 {
-            for iz in 0..=nz {
-                for ix in 0..=nx {
-                    let x = -half_x + 2.0 * half_x * ix as f64 / nx as f64;
-                    let z = zc - half_z + 2.0 * half_z * iz as f64 / nz as f64;
-                    let y = ytop - thick * (1 - iy) as f64;
-                    let _ = writeln!(model, "{}, {:.12e}, {:.12e}, {:.12e}", gid(ix, iz, iy), x, y, z);
-                    ground_nodes.push(gid(ix, iz, iy));
-                }
-            }
+        for (id, [x, y, z]) in &block.nodes {
+            let _ = writeln!(model, "{id}, {x:.12e}, {y:.12e}, {z:.12e}");
+            ground_nodes.push(*id);
         }
-        // Local: 1-4 bottom (y low), 5-8 top; x, z order chosen for a positive Jacobian
-        // (x × z = −y, so the bottom face runs x then −z … use z then x).
         let _ = writeln!(model, "*ELEMENT, TYPE=C3D8, ELSET=GROUND");
-        let mut ge = n_el + 1;
-        for iz in 0..nz {
-            for ix in 0..nx {
-                let c = |dx: usize, dz: usize, iy: usize| gid(ix + dx, iz + dz, iy);
-                // ξ along z, η along x, ζ along y: z × x = y, positive.
-                let ids = [c(0, 0, 0), c(0, 1, 0), c(1, 1, 0), c(1, 0, 0), c(0, 0, 1), c(0, 1, 1), c(1, 1, 1), c(1, 0, 1)];
-                let s: Vec<String> = ids.iter().map(|i| i.to_string()).collect();
-                let _ = writeln!(model, "{ge}, {}", s.join(", "));
-                ge += 1;
-            }
+        for (id, nodes) in &block.elements {
+            let s: Vec<String> = nodes.iter().map(|i| i.to_string()).collect();
+            let _ = writeln!(model, "{id}, {}", s.join(", "));
         }
         let _ = writeln!(
             model,
-            "*MATERIAL, NAME=M_GROUND\n*ELASTIC\n{:e}, 0.3\n*DENSITY\n1e-6\n*SOLID SECTION, ELSET=GROUND, MATERIAL=M_GROUND",
-            2e11
+            "*MATERIAL, NAME=M_GROUND\n*ELASTIC\n{:e}, {}\n*DENSITY\n{:e}\n*SOLID SECTION, ELSET=GROUND, MATERIAL=M_GROUND",
+            ground::YOUNGS_MODULUS_PA,
+            ground::POISSON,
+            ground::DENSITY_KG_PER_M3
         );
         let _ = writeln!(model, "*SURFACE, NAME=GTOP, TYPE=ELEMENT\nGROUND, S2");
         let _ = writeln!(model, "*SURFACE, NAME=STREAD, TYPE=NODE\nTREADN");
         let _ = writeln!(model, "*CONTACT PAIR, INTERACTION=GI, TYPE=NODE TO SURFACE\nSTREAD, GTOP");
         let _ = writeln!(
             model,
-            "*SURFACE INTERACTION, NAME=GI\n*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR\n{:e}, 1e-3",
-            g.contact_stiffness_pa_per_m
+            "*SURFACE INTERACTION, NAME=GI\n*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR\n{:e}, {:e}",
+            g.contact_stiffness_pa_per_m,
+            ground::TENSION_AT_LARGE_CLEARANCE_PA
         );
         let _ = writeln!(model, "*BOUNDARY\nNGROUND, 1, 3");
     }
     let mut steps_text = String::new();
     let mut static_steps = 0;
-    if steps.pressure_pa > 0.0 {
+    let pressure_line = if steps.pressure_pa > 0.0 { format!("INNER, P1, {:e}\n", steps.pressure_pa) } else { String::new() };
+    // Step 1's loads: the pressure, and with a spin the centrifugal load ρ Ω² r about the axle
+    // (+z through the origin) on every tyre element set (the ground block does not spin).
+    let mut static_loads = pressure_line.clone();
+    let mut title = if steps.pressure_pa > 0.0 { "inflation, follower pressure on the inner surface".to_string() } else { String::new() };
+    if spin > 0.0 {
+        for (mi, (name, _)) in sec.materials.iter().enumerate() {
+            if !by_mat[mi].is_empty() {
+                let _ = writeln!(static_loads, "E_{name}, CENTRIF, {:e}, 0., 0., 0., 0., 0., 1.", spin * spin);
+            }
+        }
+        let and = if title.is_empty() { "" } else { ", and " };
+        let _ = write!(title, "{and}the centrifugal load of the spin {spin} rad/s about the axle (z)");
+    }
+    if !static_loads.is_empty() {
         static_steps += 1;
         let _ = writeln!(
             steps_text,
-            "** Step 1: inflation, follower pressure on the inner surface\n*STEP, NLGEOM, INC=200\n*STATIC\n0.25, 1.0, 1e-5, 0.5\n*DLOAD\nINNER, P1, {:e}\n*NODE FILE\nU\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*END STEP",
-            steps.pressure_pa
+            "** Step 1: {title}\n*STEP, NLGEOM, INC=200\n*STATIC\n0.25, 1.0, 1e-5, 0.5\n*DLOAD\n{static_loads}*NODE FILE\nU\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*END STEP"
         );
     }
     if let Some(g) = &steps.ground {
@@ -232,9 +229,17 @@ pub fn build_deck_graded(
         );
     }
     let perturb = if static_steps > 0 { "*STEP, PERTURBATION" } else { "*STEP" };
+    // With a spin: drop the centrifugal load (OP=NEW removes every distributed load, then the
+    // pressure is restated), so that ccx adds no spin softening −Ω² M⊥ to the perturbation
+    // stiffness; the prestress of the spinning state stays in it.
+    let unspin = if spin > 0.0 {
+        format!("** No centrifugal load here: the rotating model's S2 counts the spin softening\n*DLOAD, OP=NEW\n{pressure_line}")
+    } else {
+        String::new()
+    };
     let freq = |opt: &str| {
         format!(
-            "** Frequency step about the final static state\n{perturb}\n*FREQUENCY, {opt}\n{}\n*NODE FILE\nU, RF\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*END STEP\n",
+            "** Frequency step about the final static state\n{perturb}\n*FREQUENCY, {opt}\n{}\n{unspin}*NODE FILE\nU, RF\n*NODE PRINT, NSET=RIM, TOTALS=ONLY\nRF\n*END STEP\n",
             steps.modes
         )
     };
@@ -251,6 +256,7 @@ pub fn build_deck_graded(
         outer_radius_m: outer_radius,
         static_steps,
         modes: steps.modes,
+        spin_rad_per_s: spin,
     };
     Ok(Deck { main, matrices, info, n_nodes: n_tyre, n_elements: n_el })
 }
@@ -276,11 +282,49 @@ pub fn write_deck(deck: &Deck, path: &Path) -> Result<(), CalculixError> {
     let stem = job_stem(path);
     let io = |p: &Path, e: std::io::Error| CalculixError::Io { path: p.to_path_buf(), source: e };
     let main = with_suffix(&stem, ".inp");
-    crate::fsutil::atomic_write(&main, deck.main.as_bytes()).map_err(|e| io(&main, e))?;
+    crate::files::atomic::atomic_write(&main, deck.main.as_bytes()).map_err(|e| io(&main, e))?;
     let m = with_suffix(&stem, "_mat.inp");
-    crate::fsutil::atomic_write(&m, deck.matrices.as_bytes()).map_err(|e| io(&m, e))?;
+    crate::files::atomic::atomic_write(&m, deck.matrices.as_bytes()).map_err(|e| io(&m, e))?;
     let j = with_suffix(&stem, ".revolve.json");
     let text = serde_json::to_vec_pretty(&deck.info).expect("revolve info serialises");
-    crate::fsutil::atomic_write(&j, &text).map_err(|e| io(&j, e))?;
+    crate::files::atomic::atomic_write(&j, &text).map_err(|e| io(&j, e))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::modal_base::calculix::params::TorusParams;
+
+    fn deck(steps: &StepParams) -> Deck {
+        let t = TorusParams { n_circ: 8, n_section: 8, n_wall: 1, ..TorusParams::default() };
+        build_deck(&t.section(), t.n_circ, steps, "test").unwrap()
+    }
+
+    #[test]
+    fn a_zero_spin_leaves_the_deck_as_it_was_and_a_spin_loads_only_the_static_step() {
+        let plain = StepParams::default();
+        let a = deck(&plain);
+        let b = deck(&StepParams { spin_rad_per_s: 0.0, ..plain.clone() });
+        assert_eq!(a.main, b.main);
+        assert!(!a.main.contains("CENTRIF") && !a.main.contains("OP=NEW"));
+        assert!(!serde_json::to_string(&a.info).unwrap().contains("spin"), "the revolve description of a spinless deck changed");
+        for pressure in [1e6, 0.0] {
+            let d = deck(&StepParams { spin_rad_per_s: 50.0, pressure_pa: pressure, ..plain.clone() });
+            assert_eq!(d.info.static_steps, 1, "p = {pressure}");
+            assert_eq!(d.info.spin_rad_per_s, 50.0);
+            for text in [&d.main, &d.matrices] {
+                let (statics, freq) = text.split_once("*STEP, PERTURBATION").expect("a perturbation step");
+                assert!(statics.contains("*STATIC") && statics.contains("E_TREAD, CENTRIF, 2.5e3, 0., 0., 0., 0., 0., 1.\n"), "p = {pressure}:\n{statics}");
+                assert_eq!(statics.contains("INNER, P1, 1e6"), pressure > 0.0);
+                assert!(!freq.contains("CENTRIF") && freq.contains("*DLOAD, OP=NEW\n"), "p = {pressure}:\n{freq}");
+                assert_eq!(freq.contains("*DLOAD, OP=NEW\nINNER, P1, 1e6\n"), pressure > 0.0, "{freq}");
+            }
+        }
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            let t = TorusParams { n_circ: 8, n_section: 8, n_wall: 1, ..TorusParams::default() };
+            let e = build_deck(&t.section(), 8, &StepParams { spin_rad_per_s: bad, ..plain.clone() }, "x").err().unwrap();
+            assert!(e.to_string().contains("steps.spin_rad_per_s"), "{e}");
+        }
+    }
 }

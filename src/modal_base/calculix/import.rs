@@ -298,6 +298,7 @@ pub fn import(stem: &Path, tol: f64) -> Result<(ModalBase, ImportReport), ModalB
         damping: Damping::None,
         prestress: None,
         fe_ground: None,
+        prestress_spin_rad_per_s: info.spin_rad_per_s,
     };
     base.fe_ground = fe_ground;
     base.validate(tol)?;

@@ -23,12 +23,12 @@ fn perr(path: &Path, line: usize, message: impl Into<String>) -> CalculixError {
 
 /// A CalculiX text output within the input limits (line length, UTF-8), errors naming the line.
 pub(crate) fn read_text(path: &Path) -> Result<String, CalculixError> {
-    crate::input::read_text(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
+    crate::files::limits::read_text(path, crate::files::limits::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))
 }
 
-pub(crate) fn limit_error(path: &Path, e: crate::input::LimitError) -> CalculixError {
+pub(crate) fn limit_error(path: &Path, e: crate::files::limits::LimitError) -> CalculixError {
     match e {
-        crate::input::LimitError::Io(source) => CalculixError::Io { path: path.to_path_buf(), source },
+        crate::files::limits::LimitError::Io(source) => CalculixError::Io { path: path.to_path_buf(), source },
         other => match other.line() {
             Some(line) => perr(path, line, other.to_string()),
             None => CalculixError::File { path: path.to_path_buf(), message: other.to_string() },
@@ -135,7 +135,7 @@ pub struct EigFile {
 /// Read a `.eig` file for a model of `n_nodes` nodes (all nodes, as in the `.frd`) and `neq`
 /// equations.
 pub fn read_eig(path: &Path, n_nodes: usize, neq: usize) -> Result<EigFile, CalculixError> {
-    let b = crate::input::read_bytes(path, crate::input::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))?;
+    let b = crate::files::limits::read_bytes(path, crate::files::limits::MAX_DATA_FILE_BYTES).map_err(|e| limit_error(path, e))?;
     parse_eig(&b, path, n_nodes, neq)
 }
 

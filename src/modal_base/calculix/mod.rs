@@ -4,6 +4,8 @@
 //! ```text
 //! mesh             ──► SectionGrid                   (the cross-section, from params::TorusParams
 //!                                                     or params::SectionParams)
+//! ground           ──► GroundBlock                   (the flat ground of a loaded deck,
+//!                                                     from params::GroundParams)
 //! deck::build_deck ──► JOB.inp, JOB_mat.inp, JOB.revolve.json
 //! run::run_ccx     ──► JOB.frd, JOB.dat, JOB.eig     (modes, reactions, static states)
 //!                      JOB_mat.mas/.sti/.dof         (mass and stiffness, free DOFs)
@@ -15,6 +17,7 @@
 
 pub mod deck;
 pub mod frd;
+pub mod ground;
 pub mod import;
 pub mod matrices;
 pub mod mesh;

@@ -87,11 +87,16 @@ pub struct StepParams {
     pub modes: usize,
     /// Optional rigid-ground step.
     pub ground: Option<GroundParams>,
+    /// Spin of the prestress, rad/s (≥ 0; 0: none). The static step then also carries the
+    /// centrifugal load `ρ Ω² r` about the axle (`*DLOAD … CENTRIF`), so the modes are those
+    /// of the tyre prestressed by its spin (hoop tension, radial growth), without ccx's spin
+    /// softening, which the rotating model's S₂ counts (docs/calculix.md). Default 0.
+    pub spin_rad_per_s: f64,
 }
 
 impl Default for StepParams {
     fn default() -> Self {
-        StepParams { pressure_pa: 1e6, modes: 100, ground: None }
+        StepParams { pressure_pa: 1e6, modes: 100, ground: None, spin_rad_per_s: 0.0 }
     }
 }
 

@@ -126,10 +126,10 @@ pub fn utc_date() -> String {
 }
 
 /// Write the exchange files `formats` of a run into `dir`.
-pub fn write_all(dir: &std::path::Path, sim: &crate::contact::simulate::Simulation, records: &[HubRecord], formats: &[ExchangeFormat]) -> Result<(), super::OutputError> {
-    let sc = &sim.scenario;
-    let ch = Channels::from_records(records, sc.sample_rate_hz);
-    let title = format!("{} at {} km/h on {}", sim.base.name, sc.speed_kmh, sc.source.display());
+pub fn write_all(dir: &std::path::Path, run: &crate::contact::result::RunResult, formats: &[ExchangeFormat]) -> Result<(), super::OutputError> {
+    let sc = run.scenario;
+    let ch = Channels::from_records(&run.output.records, sc.sample_rate_hz);
+    let title = format!("{} at {} km/h on {}", run.base.name, sc.speed_kmh, sc.source.display());
     let date = utc_date();
     for &f in formats {
         let path = dir.join(f.file_name());
@@ -139,10 +139,10 @@ pub fn write_all(dir: &std::path::Path, sim: &crate::contact::simulate::Simulati
             ExchangeFormat::Tydex => {
                 let info = tydex::TydexInfo {
                     measurement_id: title.clone(),
-                    tyre: sim.base.name.clone(),
+                    tyre: run.base.name.clone(),
                     date: date.clone(),
                     speed_m_per_s: crate::units::kmh_to_m_per_s(sc.speed_kmh),
-                    loaded_radius_m: sim.statics.hub_height_m.abs(),
+                    loaded_radius_m: run.statics.hub_height_m.abs(),
                 };
                 tydex::write_tydex(&path, &ch, &info)
             }

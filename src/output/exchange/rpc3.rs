@@ -103,7 +103,7 @@ pub fn to_bytes(ch: &Channels, title: &str) -> Vec<u8> {
 /// Write `ch` as an RPC III file, atomically.
 pub fn write_rsp(path: &Path, ch: &Channels, title: &str) -> std::io::Result<()> {
     let bytes = to_bytes(ch, title);
-    crate::fsutil::atomic_write_with(path, |w| w.write_all(&bytes))
+    crate::files::atomic::atomic_write_with(path, |w| w.write_all(&bytes))
 }
 
 #[cfg(test)]

@@ -100,7 +100,7 @@ pub fn to_string(ch: &Channels, info: &TydexInfo) -> String {
 /// Write `ch` as a TYDEX file, atomically.
 pub fn write_tydex(path: &Path, ch: &Channels, info: &TydexInfo) -> std::io::Result<()> {
     let text = to_string(ch, info);
-    crate::fsutil::atomic_write_with(path, |w| w.write_all(text.as_bytes()))
+    crate::files::atomic::atomic_write_with(path, |w| w.write_all(text.as_bytes()))
 }
 
 #[cfg(test)]

@@ -63,7 +63,7 @@ pub fn to_string(ch: &Channels, title: &str, date: &str) -> String {
 /// Write `ch` as a UFF file (six datasets 58), atomically.
 pub fn write_uff(path: &Path, ch: &Channels, title: &str, date: &str) -> std::io::Result<()> {
     let text = to_string(ch, title, date);
-    crate::fsutil::atomic_write_with(path, |w| w.write_all(text.as_bytes()))
+    crate::files::atomic::atomic_write_with(path, |w| w.write_all(text.as_bytes()))
 }
 
 #[cfg(test)]

@@ -2,7 +2,7 @@
 //!
 //! One file, chunked (1 MiB), zstd-compressed, with message and chunk indexes, statistics and
 //! a summary; log time = publish time = simulation time in nanoseconds. Written after the time
-//! loop from [`RunOutput`], so an interrupted run (SIGINT) is logged up to where it stopped and
+//! loop from the run's [`RunResult`], so an interrupted run (SIGINT) is logged up to where it stopped and
 //! says so in its metadata (`cut_short = true`, `cut_short_at_s`). The file is written to a
 //! temporary sibling and renamed, so a reader never sees a half-written log.
 //!
@@ -27,7 +27,7 @@
 mod cdr;
 
 use super::OutputError;
-use crate::contact::simulate::{RunOutput, Simulation};
+use crate::contact::result::RunResult;
 use crate::modal_base::DofKind;
 use foxglove::messages::{
     line_primitive, packed_element_field::NumericType, ArrowPrimitive, Color, FrameTransform, LinePrimitive,
@@ -90,14 +90,14 @@ fn io_err(e: ::mcap::McapError) -> std::io::Error {
     std::io::Error::other(e)
 }
 
-/// Write the log of `out` to `path`, atomically.
-pub fn write_mcap(path: &Path, sim: &Simulation, out: &RunOutput, opts: &McapOptions) -> Result<McapStats, OutputError> {
+/// Write the log of the run to `path`, atomically.
+pub fn write_mcap(path: &Path, run: &RunResult, opts: &McapOptions) -> Result<McapStats, OutputError> {
     let mut stats = None;
-    crate::fsutil::atomic_write_with(path, |w| {
-        stats = Some(write_mcap_to(&mut *w, sim, out, opts)?);
+    crate::files::atomic::atomic_write_with(path, |w| {
+        stats = Some(write_mcap_to(&mut *w, run, opts)?);
         w.flush()
     })
-    .map_err(|source| OutputError::Io { path: path.to_path_buf(), source })?;
+    .map_err(OutputError::io(path))?;
     Ok(stats.expect("filled on success"))
 }
 
@@ -176,12 +176,8 @@ fn diverging(x: f64) -> [u8; 3] {
 }
 
 /// Per-node displacement u (e1, m) and outward normal displacement u_n of one frame.
-fn node_displacements(sim: &Simulation, eta: &[f64], dof_map: &[[Option<usize>; 7]], u_dof: &mut [f64], disp: &mut [[f64; 3]], u_n: &mut [f64]) {
-    let base = &sim.base;
-    let m = base.n_modes();
-    for (i, u) in u_dof.iter_mut().enumerate() {
-        *u = (0..m).map(|k| base.phi[(i, k)] * eta[k]).sum();
-    }
+fn node_displacements(base: &crate::modal_base::ModalBase, eta: &[f64], dof_map: &[[Option<usize>; 7]], u_dof: &mut [f64], disp: &mut [[f64; 3]], u_n: &mut [f64]) {
+    base.displacement_into(eta, u_dof);
     for (node, map) in dof_map.iter().enumerate() {
         let p = base.nodes_undeformed[node];
         let r = (p[0] * p[0] + p[1] * p[1]).sqrt().max(f64::MIN_POSITIVE);
@@ -194,10 +190,9 @@ fn node_displacements(sim: &Simulation, eta: &[f64], dof_map: &[[Option<usize>; 
     }
 }
 
-/// Write the log of `out` to any seekable writer (the bench writes to memory).
-pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, opts: &McapOptions) -> std::io::Result<McapStats> {
-    let sc = &sim.scenario;
-    let base = &sim.base;
+/// Write the log of the run to any seekable writer (the bench writes to memory).
+pub fn write_mcap_to<W: Write + Seek>(w: W, run: &RunResult, opts: &McapOptions) -> std::io::Result<McapStats> {
+    let (sc, base, out) = (run.scenario, run.base, run.output);
     let options = ::mcap::WriteOptions::new()
         .compression(Some(::mcap::Compression::Zstd))
         .chunk_size(Some(CHUNK_BYTES))
@@ -239,11 +234,11 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
     put("arrow_scale_m_per_n", format!("{ARROW_M_PER_N}"));
     put("sample_rate_hz", format!("{}", sc.sample_rate_hz));
     put("surface_frame_rate_hz", format!("{frame_rate_hz}"));
-    put("speed_m_per_s", format!("{}", sim.speed_m_per_s));
-    put("spin_rad_per_s", format!("{}", sim.omega_rad_per_s));
-    put("hub_height_m", format!("{}", sim.statics.hub_height_m));
-    put("contact_point_spacing_m", format!("{}", sim.points.spacing_m));
-    put("road_start_m", format!("{}", sim.s0_m));
+    put("speed_m_per_s", format!("{}", run.speed_m_per_s));
+    put("spin_rad_per_s", format!("{}", run.omega_rad_per_s));
+    put("hub_height_m", format!("{}", run.statics.hub_height_m));
+    put("contact_point_spacing_m", format!("{}", run.points.spacing_m));
+    put("road_start_m", format!("{}", run.s0_m));
     put("duration_s", format!("{}", sc.duration_s));
     put("simulated_s", format!("{simulated_s}"));
     put("steps", format!("{}", out.records.len()));
@@ -268,7 +263,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
     let ch_wrench = log.channel(TOPIC_WRENCH, ros, "cdr", &[("fields", WRENCH_LABEL), ("axes", "ISO 8855, force and moment of the tyre on the hub")])?;
     let ch_summary = log.channel(TOPIC_SUMMARY, ros, "cdr", &[("fields", SUMMARY_LABEL)])?;
     let ch_pressure = log.channel(TOPIC_PRESSURE, ros, "cdr", &[("fields", PRESSURE_LABEL), ("order", "contact points by increasing x (rear to front)")])?;
-    let nc_shear = sim.points.len();
+    let nc_shear = run.points.len();
     let shear_nt = if nc_shear > 0 && !out.records.is_empty() { out.shear.len() / (out.records.len() * nc_shear) } else { 0 };
     let shear_label = if shear_nt == 2 { SHEAR_LABEL_3D } else { SHEAR_LABEL };
     let ch_shear = if shear_nt > 0 {
@@ -304,14 +299,14 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         disp = vec![[0.0; 3]; nf * nn];
         u_n = vec![0.0; nf * nn];
         for f in 0..nf {
-            node_displacements(sim, &fr.eta[f * m..(f + 1) * m], &dof_map, &mut u_dof, &mut disp[f * nn..(f + 1) * nn], &mut u_n[f * nn..(f + 1) * nn]);
+            node_displacements(base, &fr.eta[f * m..(f + 1) * m], &dof_map, &mut u_dof, &mut disp[f * nn..(f + 1) * nn], &mut u_n[f * nn..(f + 1) * nn]);
         }
     }
     let u_max = u_n.iter().fold(0.0f64, |a, b| a.max(b.abs())).max(1e-12);
 
-    let nc = sim.points.len();
+    let nc = run.points.len();
     let mut order: Vec<usize> = (0..nc).collect();
-    order.sort_by(|&a, &b| sim.points.x_m[a].total_cmp(&sim.points.x_m[b]));
+    order.sort_by(|&a, &b| run.points.x_m[a].total_cmp(&run.points.x_m[b]));
     let mut line_load = vec![0.0; nc];
     let mut next_frame = 0usize;
     let scale = opts.displacement_scale;
@@ -325,7 +320,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         log.array(ch_summary, t_ns, SUMMARY_LABEL, &summary)?;
         let f = &out.forces[n * nc..(n + 1) * nc];
         for (j, &i) in order.iter().enumerate() {
-            line_load[j] = f[i] / sim.points.spacing_m;
+            line_load[j] = f[i] / run.points.spacing_m;
         }
         log.array(ch_pressure, t_ns, PRESSURE_LABEL, &line_load)?;
         if let Some(ch) = ch_shear {
@@ -350,8 +345,8 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         let ts = stamp(t_ns);
         // The hub frame moves with the rim when the hub is not fixed.
         let (dx, dy) = r.hub.map(|h| (h.x_m, h.y_m)).unwrap_or((0.0, 0.0));
-        let s_hub = sim.s0_m + sim.speed_m_per_s * r.t_s + dx;
-        let hub = sim.statics.hub_height_m + dy;
+        let s_hub = run.s0_m + run.speed_m_per_s * r.t_s + dx;
+        let hub = run.statics.hub_height_m + dy;
         log.proto(
             ch_tf,
             t_ns,
@@ -365,7 +360,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         )?;
         if r.hub.is_some() {
             // The wheel frame turns with the rim about the axle (e1 +z) by the wheel angle Ω t.
-            let q = crate::wheel::pose::wheel_in_hub(r.wheel.map(|w| w.angle_rad).unwrap_or(sim.omega_rad_per_s * r.t_s));
+            let q = crate::wheel::pose::wheel_in_hub(r.wheel.map(|w| w.angle_rad).unwrap_or(run.omega_rad_per_s * r.t_s));
             log.proto(
                 ch_tf,
                 t_ns,
@@ -435,7 +430,7 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
         let arrows = (0..nc)
             .filter(|&i| f[i] > 0.0)
             .map(|i| {
-                let node = sim.points.nodes[i];
+                let node = run.points.nodes[i];
                 let p = pos(node);
                 let len = (f[i] * ARROW_M_PER_N).max(1e-6);
                 let head = (0.3 * len).min(0.01);
@@ -451,12 +446,12 @@ pub fn write_mcap_to<W: Write + Seek>(w: W, sim: &Simulation, out: &RunOutput, o
             })
             .collect();
         let half = base.rolling_radius_m;
-        let (r0, r1) = sim.road.s_range_m();
+        let (r0, r1) = run.road.s_range_m();
         let ns = 121;
         let road_pts = (0..ns)
             .map(|j| {
                 let s = (s_hub - half + 2.0 * half * j as f64 / (ns - 1) as f64).clamp(r0, r1);
-                Point3 { x: s, y: -sc.road_offset_m, z: sim.road.height_m(s, sc.road_offset_m) }
+                Point3 { x: s, y: -sc.road_offset_m, z: run.road.height_m(s, sc.road_offset_m) }
             })
             .collect();
         let entity = |id: &str, frame: &str| SceneEntity { timestamp: ts, frame_id: frame.into(), id: id.into(), frame_locked: true, ..Default::default() };

@@ -3,154 +3,28 @@
 //! `rolltyre scenario --print-default` prints [`DEFAULT_SCENARIO`], the documented template;
 //! `--set key=value` (dotted for tables: `contact.window_deg=30`) overrides any field.
 
-use super::ContactError;
 use crate::modal_base::Damping;
 use crate::road::RoadSpec;
 use crate::rotation::Formulation;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// The embedded default scenario: the main job of `rolltyre simulate` with no file.
-pub const DEFAULT_SCENARIO: &str = r#"# rolltyre scenario (TOML). Units are in the names; every field is documented here.
 
-# Tyre: a built-in model (ring-fe-foundation, ring-analytic, ring-fe, torus-coarse), a model
-# .toml file or a saved .npz modal base (paths relative to this file).
-tyre = "ring-fe-foundation"
-# Eulerian derivative: "inertial" (default, Coriolis and centrifugal terms kept) or "paper".
-formulation = "inertial"
-# Damping override (omit to use the model's own): { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 },
-# { kind = "modal", ratio = 0.02 } or { kind = "none" }. Damping is material damping: it acts
-# on the body-frame (co-rotating) rate, and α M as dashpots from the tyre to the rim.
-# damping = { kind = "rayleigh", alpha_per_s = 750.0, beta_s = 0.0 }
-# Centrifugal prestress of the spinning tyre (built-in FE rings: hoop tension, its geometric
-# stiffness in K(Ω), and the radius growth at the contact points). true by default.
-centrifugal_prestress = true
-# Hub force: "auto" (rim reactions on rings, momentum balance on 3D bases), "rim" (R η and the
-# rim's share of the damping) or "momentum" (Σ contact forces − Γᵀη̈: exact at rest for any
-# truncation). Moments are the rim reactions' in every case.
-hub_force = "auto"
+/// A scenario that cannot be read: the file, a field (with the `--set` that gave it), or an
+/// override. Every one is bad input (exit code 2).
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{path}: {message}")]
+    File { path: PathBuf, message: String },
+    #[error("{path}: field '{field}': {message}")]
+    Field { path: PathBuf, field: String, message: String },
+    #[error("{0}")]
+    Invalid(String),
+}
 
-# Forward speed, km/h (Ω = −v/r).
-speed_kmh = 60.0
-# Vertical load, N (the static preload finds the hub height), or give hub_height_m instead.
-load_n = 3500.0
-# hub_height_m = 0.2975
-
-# Road: a file (.csv, .txt, .erd, .crg, .road.toml; relative to this file) or an inline
-# composition as in a .road.toml. Default: 2 m level lead-in, then 40 m of ISO 8608 class C
-# (seed 1) in the band 1–50 cycles/m (wavelengths 2 cm to 1 m: 17–830 Hz at 60 km/h). Longer
-# wavelengths are left out because the hub is guided at a fixed height: a suspension would
-# follow them, and with them a class C road changes the load by several kN over 10 m.
-road = { spacing_m = 0.005, lead_in_m = 2.0, section = [{ kind = "iso8608", class = "C", length_m = 40.0, seed = 1, band_cycles_per_m = [1.0, 50.0] }] }
-# Lateral position of the tyre's centre plane on a 3D road, m (+ right).
-road_offset_m = 0.0
-# Road coordinate of the hub at t = 0, m. Default: the start of the road plus the patch's
-# half-length, so the whole patch is on the road.
-# road_start_m = 1.0
-
-# Simulated time, s, and time step as a sample rate, Hz.
-duration_s = 1.0
-sample_rate_hz = 20000.0
-# Solver path: "modal" (exact first-order hold of the diagonalised modal model) or "green"
-# (Green's functions of the patch with the force history convolved; slower, the oracle).
-solver = "modal"
-# Above 90 % of the first critical (standing-wave) speed the program warns; at or above it, it
-# refuses unless this is true.
-allow_supercritical = false
-
-[contact]
-# Contact points: the tread candidates within ±window_deg of the bottom of the tyre (±36°: 41
-# points on the 200-element ring; its patch at 3.5 kN spans about ±19°).
-window_deg = 36.0
-# Or an exact patch of a 3D base: n_circ × n_lat tread nodes nearest the bottom (full tread
-# lines nearest the centre; graded meshes from `fe torus --refine-…`), e.g. patch = [40, 10].
-# Penalty law F = k max(0, δ)^γ per contact point: k in N/m^γ, γ = exponent ≥ 1.
-stiffness_n_per_m = 1.0e6
-exponent = 1.0
-# Road height seen by a point: "point", "average" (mean over its footprint) or "envelope" (max).
-footprint = "average"
-# Lateral half-width of each point's footprint, m (0 for a ring; the tread width for 3D).
-footprint_half_width_m = 0.0
-# Newton on the active set: converged when max |F − p(δ)| ≤ newton_tol_n; at most
-# newton_max_iter iterations, else the run stops with an error naming the time.
-newton_tol_n = 1.0e-6
-newton_max_iter = 50
-# Residual flexibility: add the static compliance of the truncated modes at the contact points,
-# G_res = E K⁻¹ Eᵀ − Φ_E V⁻¹ Φ_Eᵀ (from the model's stiffness matrix, e.g. a CalculiX import),
-# to the instantaneous compliance: u = (h₀ + G_res) F + r (the truncated modes respond
-# quasi-statically), and their static rim reaction to the hub wrench.
-residual_flexibility = false
-# Gap and force direction: "vertical" (+y at every point: the level-road approximation) or
-# "road" (the normal of the footprint-smoothed road where each point touches: slopes, cleat
-# edges, lateral slopes of 3D roads give Fx, Fy and Mx).
-normal = "vertical"
-# Penalty per unit area instead of per point, N/m³ (each point's tributary area: spacing ×
-# width; on a ring the width is 2 × footprint_half_width_m): refining the patch keeps the tyre.
-# stiffness_n_per_m3 = 5.0e9
-# Refuse a penalty beyond the step's stability bound λ_max(k' h₀) < 2 (exit 2, naming a sample
-# rate that works); false runs anyway.
-stability_check = true
-
-[contact.friction]
-# Brush friction: tread elements carried through the patch, stick while |k_t q| ≤ μ F_n,
-# slip at μ F_n. mu = 0 switches friction off (frictionless contact).
-mu = 0.0
-# Tangential stiffness of one point's tread element, N/m (or per unit area, N/m³).
-tread_stiffness_n_per_m = 1.0e6
-# tread_stiffness_n_per_m3 = 5.0e9
-# Stick/slip and normal–tangential iterations per step, at most.
-max_iter = 50
-
-# The hub's boundary condition (crate::wheel, docs/wheel.md). Default: the rim held at its
-# static height (a rigid axle: drum and cleat rigs):
-# [hub]
-# kind = "fixed"
-# A quarter car (the sprung mass is the load's share, load_n / g − unsprung_mass_kg):
-# [hub]
-# kind = "quarter_car"
-# unsprung_mass_kg = 40.0        # wheel, tyre, brake, carrier (the tyre model's mass included)
-# spring_n_per_m = 20000.0       # suspension spring at the wheel
-# damper_n_s_per_m = 1200.0      # suspension damper
-# bushing_x_n_per_m = 300000.0   # fore–aft compliance of the hub on the body
-# bushing_x_n_s_per_m = 1000.0
-# gravity_m_per_s2 = 9.81
-# Or a rig's measured hub motion (s; m, relative to the static state; cubic splines):
-# [hub]
-# kind = "prescribed"
-# t_s = [0.0, 0.5, 1.0]
-# y_m = [0.0, 0.002, 0.0]
-# x_m = [0.0, 0.0, 0.0]
-
-[output]
-# Hub wrench CSV (hub.csv), summary.json, and PNG plots of the hub force and its spectrum.
-csv = true
-plots = true
-# Full-tyre response u = Φη at every DOF, frames per second (0 = none): response.npz.
-frame_rate_hz = 0.0
-# Points recorded at the full sample rate, as NODE:DIR (DIR: x, y, z, radial, tangential).
-probes = []
-# MCAP log for Foxglove and Rerun: false, true (run.mcap in the output directory) or a file
-# name (relative to the output directory). The tyre surface in it is logged at frame_rate_hz
-# (250 frames/s when that is 0). `rolltyre simulate --mcap PATH` does the same.
-mcap = false
-# Scale on the displacement u = Φη when the surface is drawn in the MCAP (1 = true size).
-mcap_displacement_scale = 1.0
-# Exchange files of the hub wrench (docs/formats.md): "rsp" (RPC III, hub.rsp), "uff"
-# (UFF dataset 58, hub.uff), "tydex" (TYDEX W-axis, hub.tdx).
-exchange = []
-
-[wheel]
-# The rim's spin: "prescribed" (a drum or flat-track rig turns it at spin_rad_per_s), or
-# "free" (a degree of freedom: J dΩ/dt = drive torque + the road's moment; needs friction).
-spin = "prescribed"
-# Ω about +z, rad/s (forward rolling is Ω < 0). Default: the free-rolling −v/r; 0 locks the
-# wheel while the road moves. A free wheel starts at it (the model is linearised about it).
-# spin_rad_per_s = -55.6
-# A free wheel's polar inertia (wheel and tyre), kg·m², and its drive (> 0) or brake (< 0)
-# torque, N·m: a constant or a table { t_s = [0.0, 0.1], torque_nm = [0.0, 200.0] }.
-# inertia_kg_m2 = 1.0
-# torque_nm = 0.0
-"#;
+/// The embedded default scenario (`default.toml` beside this file): the main job of
+/// `rolltyre simulate` with no file.
+pub const DEFAULT_SCENARIO: &str = include_str!("default.toml");
 
 /// Which implicit contact path to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -404,8 +278,8 @@ impl Override {
     /// TOML value (a number, a string, an inline table, …; text that is none of these is taken
     /// as a string). A value that is not one value — say a line break followed by more
     /// `key = value` text — is refused, so nothing but KEY can be set.
-    pub fn parse(s: &str) -> Result<Override, ContactError> {
-        let bad = |why: String| ContactError::Invalid(format!("--set {}: {why}", quote_set(s)));
+    pub fn parse(s: &str) -> Result<Override, ScenarioError> {
+        let bad = |why: String| ScenarioError::Invalid(format!("--set {}: {why}", quote_set(s)));
         let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value (dotted keys for tables)".into()))?;
         let parts: Vec<&str> = key.trim().split('.').collect();
         if parts.iter().any(|p| p.is_empty()) {
@@ -433,7 +307,7 @@ impl Override {
     }
 
     /// Parse every `key=value` of a `--set` list.
-    pub fn parse_all(sets: &[String]) -> Result<Vec<Override>, ContactError> {
+    pub fn parse_all(sets: &[String]) -> Result<Vec<Override>, ScenarioError> {
         sets.iter().map(|s| Override::parse(s)).collect()
     }
 
@@ -443,13 +317,13 @@ impl Override {
     }
 
     /// Set the key in `table` (creating tables on the way).
-    pub fn apply(&self, table: &mut toml::Table) -> Result<(), ContactError> {
+    pub fn apply(&self, table: &mut toml::Table) -> Result<(), ScenarioError> {
         let mut t = &mut *table;
         for p in &self.key[..self.key.len() - 1] {
             let entry = t.entry(p.clone()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
             t = entry
                 .as_table_mut()
-                .ok_or_else(|| ContactError::Invalid(format!("--set {}: '{p}' is not a table", quote_set(&self.given))))?;
+                .ok_or_else(|| ScenarioError::Invalid(format!("--set {}: '{p}' is not a table", quote_set(&self.given))))?;
         }
         t.insert(self.key[self.key.len() - 1].clone(), self.value.clone());
         Ok(())
@@ -464,7 +338,7 @@ impl Override {
 
 /// Apply `key=value` overrides (dotted keys into tables; each value one TOML value, else a
 /// string; see [`Override::parse`]).
-pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ContactError> {
+pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), ScenarioError> {
     for s in sets {
         Override::parse(s)?.apply(table)?;
     }
@@ -474,14 +348,14 @@ pub fn apply_overrides(table: &mut toml::Table, sets: &[String]) -> Result<(), C
 impl Scenario {
     /// Parse a scenario from TOML text, apply overrides, validate the fields that need no
     /// model (the rest is checked when the run is prepared, before any time step).
-    pub fn from_toml(text: &str, source: &Path, base_dir: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+    pub fn from_toml(text: &str, source: &Path, base_dir: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml_with(text, source, base_dir, Override::parse_all(sets)?)
     }
 
     /// As [`Scenario::from_toml`], with the overrides given as values (`--set` parsed, and the
     /// typed flags of the CLI), applied in order.
-    pub fn from_toml_with(text: &str, source: &Path, base_dir: &Path, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
-        let err = |message: String| ContactError::Scenario { path: source.to_path_buf(), message };
+    pub fn from_toml_with(text: &str, source: &Path, base_dir: &Path, overrides: Vec<Override>) -> Result<Scenario, ScenarioError> {
+        let err = |message: String| ScenarioError::File { path: source.to_path_buf(), message };
         let mut table: toml::Table = toml::from_str(text).map_err(|e| {
             err(match e.span() {
                 Some(s) => format!("line {}: {}", line_of(text, s.start), e.message().trim()),
@@ -549,9 +423,9 @@ impl Scenario {
         sc.text = final_text;
         sc.check().map_err(|e| match e {
             // A field that an override set: say so, with the override as given.
-            ContactError::Field { path, field, message } => match overrides.iter().rev().find(|o| o.concerns(&field)) {
-                Some(o) => ContactError::Field { path, field, message: format!("{message} (from --set {})", quote_set(&o.given)) },
-                None => ContactError::Field { path, field, message },
+            ScenarioError::Field { path, field, message } => match overrides.iter().rev().find(|o| o.concerns(&field)) {
+                Some(o) => ScenarioError::Field { path, field, message: format!("{message} (from --set {})", quote_set(&o.given)) },
+                None => ScenarioError::Field { path, field, message },
             },
             other => other,
         })?;
@@ -559,30 +433,30 @@ impl Scenario {
     }
 
     /// The embedded default, with overrides.
-    pub fn default_with(sets: &[String]) -> Result<Scenario, ContactError> {
+    pub fn default_with(sets: &[String]) -> Result<Scenario, ScenarioError> {
         Scenario::default_with_overrides(Override::parse_all(sets)?)
     }
 
     /// The embedded default, with overrides given as values.
-    pub fn default_with_overrides(overrides: Vec<Override>) -> Result<Scenario, ContactError> {
+    pub fn default_with_overrides(overrides: Vec<Override>) -> Result<Scenario, ScenarioError> {
         Scenario::from_toml_with(DEFAULT_SCENARIO, Path::new("<default scenario>"), Path::new("."), overrides)
     }
 
     /// Read a scenario file.
-    pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ContactError> {
+    pub fn load(path: &Path, sets: &[String]) -> Result<Scenario, ScenarioError> {
         Scenario::load_with_overrides(path, Override::parse_all(sets)?)
     }
 
     /// Read a scenario file, with overrides given as values.
-    pub fn load_with_overrides(path: &Path, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
-        let text = crate::input::read_text(path, crate::input::MAX_TOML_BYTES)
-            .map_err(|e| ContactError::Scenario { path: path.to_path_buf(), message: e.to_string() })?;
+    pub fn load_with_overrides(path: &Path, overrides: Vec<Override>) -> Result<Scenario, ScenarioError> {
+        let text = crate::files::limits::read_text(path, crate::files::limits::MAX_TOML_BYTES)
+            .map_err(|e| ScenarioError::File { path: path.to_path_buf(), message: e.to_string() })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scenario::from_toml_with(&text, path, &dir, overrides)
     }
 
     /// [`Scenario::load_with_overrides`] for a file, else the embedded default.
-    pub fn load_or_default(path: Option<&Path>, overrides: Vec<Override>) -> Result<Scenario, ContactError> {
+    pub fn load_or_default(path: Option<&Path>, overrides: Vec<Override>) -> Result<Scenario, ScenarioError> {
         match path {
             Some(p) => Scenario::load_with_overrides(p, overrides),
             None => Scenario::default_with_overrides(overrides),
@@ -597,20 +471,20 @@ impl Scenario {
         }
     }
 
-    fn field(&self, field: &str, message: String) -> ContactError {
-        ContactError::Field { path: self.source.clone(), field: field.to_string(), message }
+    fn field(&self, field: &str, message: String) -> ScenarioError {
+        ScenarioError::Field { path: self.source.clone(), field: field.to_string(), message }
     }
 
     /// Field checks that need no model.
-    pub fn check(&self) -> Result<(), ContactError> {
-        let finite = |name: &str, v: f64| -> Result<(), ContactError> {
+    pub fn check(&self) -> Result<(), ScenarioError> {
+        let finite = |name: &str, v: f64| -> Result<(), ScenarioError> {
             if v.is_finite() {
                 Ok(())
             } else {
                 Err(self.field(name, format!("must be a finite number, got {v}")))
             }
         };
-        let positive = |name: &str, v: f64| -> Result<(), ContactError> {
+        let positive = |name: &str, v: f64| -> Result<(), ScenarioError> {
             finite(name, v)?;
             if v > 0.0 {
                 Ok(())
@@ -739,7 +613,7 @@ impl Scenario {
     }
 
     /// The road spec, for inline roads.
-    pub fn inline_road(&self) -> Option<Result<RoadSpec, ContactError>> {
+    pub fn inline_road(&self) -> Option<Result<RoadSpec, ScenarioError>> {
         match &self.road {
             RoadRef::Inline(t) => Some(
                 toml::Value::Table(t.0.clone())

@@ -1,4 +1,4 @@
-//! File-system helpers shared by every stage: atomic writes, and the no-overwrite rule.
+//! Outputs written atomically, and the no-overwrite rule: file-system helpers every stage uses.
 //!
 //! The command line never replaces an existing output unless `--force` is given
 //! ([`set_no_clobber`]): each command checks the files it will write before it starts

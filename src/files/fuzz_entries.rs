@@ -1,10 +1,10 @@
-//! One entry point per input reader, taking raw bytes: the fuzz targets in `fuzz/` (cargo-fuzz,
-//! libFuzzer) and the corpus runner of `cargo test` (`tests/robustness.rs`) call these, so the
-//! saved corpus checks exactly what the fuzzer ran.
+//! The readers' byte entry points for fuzzing: one per input reader, taking raw bytes. The fuzz
+//! targets in `fuzz/` (cargo-fuzz, libFuzzer) and the corpus runner of `cargo test`
+//! (`tests/robustness.rs`) call these, so the saved corpus checks exactly what the fuzzer ran.
 //!
 //! Each entry runs the reader as the program does on a file (the same size, line and UTF-8
-//! rules of [`crate::input`]), and returns the one-line error message on bad input. A panic, a
-//! hang or an abort is the bug a fuzzer looks for; an `Err` is the expected answer to garbage.
+//! rules of [`super::limits`]), and returns the one-line error message on bad input. A panic,
+//! a hang or an abort is the bug a fuzzer looks for; an `Err` is the expected answer to garbage.
 //!
 //! | target | readers |
 //! |---|---|
@@ -53,12 +53,12 @@ pub fn run(name: &str, data: &[u8]) -> Result<(), String> {
 }
 
 fn text<'a>(data: &'a [u8], path: &str) -> Result<&'a str, String> {
-    crate::input::text_from_bytes(data).map_err(|e| format!("{path}: {e}"))
+    crate::files::limits::text_from_bytes(data).map_err(|e| format!("{path}: {e}"))
 }
 
 fn scenario(data: &[u8]) -> Result<(), String> {
     let path = Path::new("fuzz.scenario.toml");
-    let sc = crate::contact::scenario::Scenario::from_toml(text(data, "fuzz.scenario.toml")?, path, Path::new("."), &[])
+    let sc = crate::scenario::params::Scenario::from_toml(text(data, "fuzz.scenario.toml")?, path, Path::new("."), &[])
         .map_err(|e| e.to_string())?;
     if let Some(spec) = sc.inline_road() {
         let spec = spec.map_err(|e| e.to_string())?;
