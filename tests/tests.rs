@@ -17,6 +17,7 @@ mod fe_spin;
 mod spinning;
 mod hub_force;
 mod wheel;
+mod hub_traction;
 mod road_formats;
 mod exchange;
 mod sweep;

@@ -80,14 +80,28 @@ impl CoupledRows {
     pub fn eval(&self, st: &CoupledState, u: &[f64], out: &mut [f64]) {
         self.flex.eval(&st.flex, u, out);
         for (r, o) in out.iter_mut().enumerate().take(self.rig.len()) {
-            for (p, c) in self.rig[r].iter().enumerate() {
-                *o += c[0] * st.rigid[p][0] + c[1] * st.rigid[p][1];
+            self.add_rigid_and_direct(r, st, u, o);
+        }
+    }
+
+    /// [`CoupledRows::eval`] for the rows that `pick` takes; the others keep their values.
+    pub fn eval_where(&self, st: &CoupledState, u: &[f64], out: &mut [f64], pick: impl Fn(usize) -> bool) {
+        self.flex.eval_where(&st.flex, u, out, &pick);
+        for (r, o) in out.iter_mut().enumerate().take(self.rig.len()) {
+            if pick(r) {
+                self.add_rigid_and_direct(r, st, u, o);
             }
-            let d = &self.direct[r * self.n_in..(r + 1) * self.n_in];
-            for (di, ui) in d.iter().zip(u) {
-                if *ui != 0.0 {
-                    *o += di * ui;
-                }
+        }
+    }
+
+    fn add_rigid_and_direct(&self, r: usize, st: &CoupledState, u: &[f64], o: &mut f64) {
+        for (p, c) in self.rig[r].iter().enumerate() {
+            *o += c[0] * st.rigid[p][0] + c[1] * st.rigid[p][1];
+        }
+        let d = &self.direct[r * self.n_in..(r + 1) * self.n_in];
+        for (di, ui) in d.iter().zip(u) {
+            if *ui != 0.0 {
+                *o += di * ui;
             }
         }
     }

@@ -55,6 +55,12 @@ pub struct General {
     /// scratch, kept so that the step allocates nothing.
     frames_t: Vec<[[f64; 3]; 2]>,
     u_end: Vec<[f64; 3]>,
+    /// A prescribed rim displacement (e1 x, y) at this step, m: the road is looked up under
+    /// the moved rim, and the brush sees the points move with it (0 on a fixed hub or a quarter
+    /// car, whose rim motion is in the response `r`).
+    pub prescribed: [f64; 2],
+    /// The points' motion as the brush sees it (`r` plus the prescribed rim displacement).
+    rb: Vec<[f64; 3]>,
 }
 
 impl General {
@@ -82,6 +88,8 @@ impl General {
             brush: sim.brush.as_ref().map(|b| b.start(nt)),
             frames_t: vec![Frame::LEVEL.t; nc],
             u_end: vec![[0.0; 3]; nc],
+            prescribed: [0.0; 2],
+            rb: vec![[0.0; 3]; nc],
         }
     }
 
@@ -128,7 +136,8 @@ impl General {
         let sc = &sim.scenario;
         let nc = sim.points.len();
         let hub = sim.statics.hub_height_m;
-        let s_hub = sim.s0_m + sim.speed_m_per_s * t_s;
+        let [px, py] = self.prescribed;
+        let s_hub = sim.s0_m + sim.speed_m_per_s * t_s + px;
         let lateral = self.dirs == 3;
         let hl = sim.half_length_m.max(0.5 * sim.road.spacing_m());
         let hw = if sc.contact.footprint_half_width_m > 0.0 {
@@ -139,8 +148,9 @@ impl General {
         let mut changed = !self.frames_set;
         for i in 0..nc {
             let (s, z) = (s_hub + sim.points.x_m[i], sc.road_offset_m + sim.points.z_m[i]);
-            self.gv[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i];
+            self.gv[i] = sim.road_under_point(i, s_hub) - hub - py - sim.points.y_m[i];
             self.rc[i] = self.cart(r, nc, i);
+            self.rb[i] = [self.rc[i][0] + px, self.rc[i][1] + py, self.rc[i][2]];
             // A point more than CANDIDATE_MARGIN_M clear of the road, and unloaded, cannot touch
             // in this step: its frame and its rows of N and T are left as they were (they meet
             // no force).
@@ -190,7 +200,7 @@ impl General {
             newton.clear_cache();
         }
         if let Some(br) = self.brush.as_mut() {
-            br.predict(&self.rc);
+            br.predict(&self.rb);
         }
         let max_outer = sc.contact.friction.max_iter;
         let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
@@ -263,10 +273,10 @@ impl General {
         apply(h0, &self.fcart, &mut self.ucart);
         for i in 0..nc {
             let h = self.cart(&self.ucart, nc, i);
-            self.u_end[i] = [self.rc[i][0] + h[0], self.rc[i][1] + h[1], self.rc[i][2] + h[2]];
+            self.u_end[i] = [self.rb[i][0] + h[0], self.rb[i][1] + h[1], self.rb[i][2] + h[2]];
         }
         let br = self.brush.as_mut().unwrap();
-        br.commit(&self.u_end, &self.rc, f, &self.frames_t, &self.ft, dt_s);
+        br.commit(&self.u_end, &self.rb, f, &self.frames_t, &self.ft, dt_s);
     }
 
     /// The first-order part of the road's moment about the hub's axis (+z of e1): the forces
@@ -288,14 +298,16 @@ impl General {
     /// N·m. A linear model's rim reactions balance the forces on the reference geometry
     /// (`Σ X × f`); the forces act on the deformed tread, and this is what the carcass's
     /// prestress by them carries to the rim on top (in free rolling on the default ring,
-    /// 3.9 N·m: the whole of the road's moment that the rim reactions missed).
-    pub fn moment_z_on_displacements(&self) -> f64 {
+    /// 3.9 N·m: the whole of the road's moment that the rim reactions missed). `rim`: the
+    /// rim's translation (e1 x, y) that the response `r` holds (a quarter car's hub), taken
+    /// off so that the moment is about the moving axle; 0 on a fixed or prescribed hub.
+    pub fn moment_z_on_displacements(&self, rim: [f64; 2]) -> f64 {
         let nc = self.rc.len();
         (0..nc)
             .map(|i| {
                 let f = self.cart(&self.fcart, nc, i);
                 let u = self.cart(&self.ucart, nc, i);
-                let (ux, uy) = (self.rc[i][0] + u[0], self.rc[i][1] + u[1]);
+                let (ux, uy) = (self.rc[i][0] + u[0] - rim[0], self.rc[i][1] + u[1] - rim[1]);
                 ux * f[1] - uy * f[0]
             })
             .sum()

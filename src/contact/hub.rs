@@ -8,10 +8,13 @@
 //! its check is the momentum balance of the tyre,
 //! `Σ F n − Γᵀ η̈ − m_t ä` (ä the rim's acceleration).
 //!
+//! The contact inputs are the fixed hub's step blocks (+y only, or Cartesian with road normals
+//! or friction): [`super::stepper::Stepper`] steps both.
+//!
 //! Approximations: the road is looked up at the nominal hub position `s₀ + v t` plus a
 //! prescribed fore–aft displacement (a quarter car's bushing deflection, a fraction of a
-//! millimetre, is left out of the road coordinate); the rotating model is the one at the
-//! nominal spin Ω.
+//! millimetre, is in the points' displacement instead, so the road-normal gap takes it to
+//! first order); the rotating model is the one at the nominal spin Ω.
 
 use super::coupled_foh::{CoupledFoh, CoupledRows};
 use super::{ContactError, ContactPoints};
@@ -58,6 +61,12 @@ pub struct HubRun {
     pub x0: Vec<f64>,
     pub u0: Vec<f64>,
     pub rows: CoupledRows,
+    /// With friction, the contact points' ∂u/∂θ on the coupled state (the step's blocks);
+    /// the probes' displacements.
+    pub derivative_rows: CoupledRows,
+    pub probe_rows: CoupledRows,
+    /// Contact inputs (D·Nc, the step's blocks) before the known inputs in u.
+    pub n_contact: usize,
     pub state_space: StateSpace,
 }
 
@@ -103,7 +112,29 @@ impl HubRun {
     }
 }
 
-/// Build the coupled system for `spec` (not `Fixed`).
+/// The rim-fixed model's rows over η (m columns each) that a coupled run evaluates on its state.
+pub struct HubRows<'a> {
+    /// The contact points' displacements in the step's blocks (D·Nc rows: +y only, or
+    /// Cartesian [y; x] / [y; x; z], [`super::normal::BLOCK`]).
+    pub contact: &'a Mat<f64>,
+    /// With friction, the same points' ∂u/∂θ (D·Nc rows), the brush's material rate; else empty.
+    pub derivative: &'a [Vec<f64>],
+    /// The probes' displacements.
+    pub probes: &'a [Vec<f64>],
+}
+
+/// The direction (e1 x, y) on the rim of a force in row r of the step's blocks: block 0 is
+/// +y, block 1 is x, block 2 (lateral) has no hub coordinate (the hub is rigid laterally).
+fn row_direction(r: usize, nc: usize) -> [f64; 2] {
+    match r / nc {
+        0 => [0.0, 1.0],
+        1 => [1.0, 0.0],
+        _ => [0.0, 0.0],
+    }
+}
+
+/// Build the coupled system for `spec` (not `Fixed`). `static_forces`: the static contact
+/// forces in the step's blocks (D·Nc).
 #[allow(clippy::too_many_arguments)]
 pub fn prepare_hub(
     source: &std::path::Path,
@@ -114,6 +145,7 @@ pub fn prepare_hub(
     damping: &Damping,
     omega: f64,
     points: &ContactPoints,
+    rows_in: HubRows,
     static_eta: &[f64],
     static_forces: &[f64],
     dt: f64,
@@ -122,9 +154,10 @@ pub fn prepare_hub(
     let part = Participation::of(base).map_err(|m| field("hub.kind", m))?;
     let mats = model.matrices(omega);
     let nc = points.len();
-    // Today's contact points load along +y.
-    let dirs = vec![[0.0, 1.0]; nc];
-    let total: f64 = static_forces.iter().sum();
+    // Every contact input's direction on the rim, in the step's blocks.
+    let n_contact = rows_in.contact.nrows();
+    let dirs: Vec<[f64; 2]> = (0..n_contact).map(|r| row_direction(r, nc)).collect();
+    let total: f64 = static_forces[..nc].iter().sum();
     let (coupled, motion, sprung) = match spec {
         HubSpec::QuarterCar(q) => {
             if q.unsprung_mass_kg <= part.tyre_mass_kg {
@@ -136,11 +169,11 @@ pub fn prepare_hub(
             // The sprung mass from the static contact force actually found, so that the
             // vehicle starts in equilibrium to the Newton tolerance.
             let ms = q.sprung_mass_kg(total).map_err(|e| field(&e.field, e.message))?;
-            (Coupled::quarter_car(&mats.K, &mats.C, &points.rows, &dirs, &part, q, ms), None, ms)
+            (Coupled::quarter_car(&mats.K, &mats.C, rows_in.contact, &dirs, &part, q, ms), None, ms)
         }
         HubSpec::Prescribed(p) => {
             let motion = HubMotion::new(p, duration_s).map_err(|e| field(&e.field, e.message))?;
-            (Coupled::prescribed(&mats.K, &mats.C, &points.rows, &part), Some(motion), 0.0)
+            (Coupled::prescribed(&mats.K, &mats.C, rows_in.contact, &part), Some(motion), 0.0)
         }
         HubSpec::Fixed => unreachable!("a fixed hub runs the rim-fixed model"),
     };
@@ -150,7 +183,7 @@ pub fn prepare_hub(
     let mut x0 = vec![0.0; n_x];
     x0[..m].copy_from_slice(static_eta);
     let mut u0 = vec![0.0; n_in];
-    u0[..nc].copy_from_slice(static_forces);
+    u0[..n_contact].copy_from_slice(static_forces);
     let alpha = match damping {
         Damping::Rayleigh { alpha_per_s, .. } => *alpha_per_s,
         _ => 0.0,
@@ -222,6 +255,13 @@ pub fn prepare_hub(
         q_rows[ROW_HUB + 6][n_q + is] = -cs;
     }
     let rows = foh.output_rows(&q_rows, &d_rows);
+    // Rows over η only (the modes relative to the rim), as rows over the coupled state.
+    let over_state = |r: &[Vec<f64>]| -> CoupledRows {
+        let q: Vec<Vec<f64>> = r.iter().map(|row| (0..n_x).map(|j| if j < m { row[j] } else { 0.0 }).collect()).collect();
+        foh.output_rows(&q, &[])
+    };
+    let derivative_rows = over_state(rows_in.derivative);
+    let probe_rows = over_state(rows_in.probes);
     let g = match spec {
         HubSpec::QuarterCar(q) => q.gravity_m_per_s2,
         _ => 0.0,
@@ -236,15 +276,19 @@ pub fn prepare_hub(
         x0,
         u0,
         rows,
+        derivative_rows,
+        probe_rows,
+        n_contact,
         state_space: ss,
     };
-    let mut known = vec![0.0; n_in - nc];
+    let mut known = vec![0.0; n_in - n_contact];
     run.known_at(0.0, &mut known);
-    run.u0[nc..].copy_from_slice(&known);
+    run.u0[n_contact..].copy_from_slice(&known);
     Ok(run)
 }
 
-/// The instantaneous compliance of the contact points to their own forces, Nc × Nc.
-pub fn contact_h0(foh: &CoupledFoh, nc: usize) -> Mat<f64> {
-    Mat::from_fn(nc, nc, |i, j| foh.h0[(i, j)])
+/// The instantaneous compliance of the contact inputs to their own forces (the first `n`
+/// outputs and inputs, the step's blocks), n × n.
+pub fn contact_h0(foh: &CoupledFoh, n: usize) -> Mat<f64> {
+    Mat::from_fn(n, n, |i, j| foh.h0[(i, j)])
 }

@@ -46,7 +46,6 @@ pub mod general;
 pub mod guards;
 pub mod history;
 pub mod hub;
-mod coupled_run;
 pub mod law;
 pub mod newton;
 pub mod normal;

@@ -130,13 +130,6 @@ impl Simulation {
         } else {
             2
         };
-        if dirs > 1 && !sc.hub.is_fixed() {
-            return Err(field(
-                &sc,
-                "hub.kind",
-                "a moving hub (prescribed or quarter_car) is coupled through the vertical, frictionless contact only: not yet with contact.normal = \"road\" or friction (contact.friction.mu > 0)".into(),
-            ));
-        }
         if dirs > 1 && sc.contact.residual_flexibility {
             return Err(field(
                 &sc,
@@ -457,6 +450,8 @@ impl Simulation {
         }
         let stability = Stability { rho_normal: rho_n, rho_tangential: rho_t, contact_resonance_hz: resonance };
         let mut deriv_rows: Vec<Vec<c64>> = vec![Vec::new(); dirs * nc];
+        // The same rows over x = [η; η̇] (real), for a moving hub's coupled state.
+        let mut deriv_q: Vec<Vec<f64>> = Vec::new();
         let brush = if friction {
             let (theta, line) = points.angles_and_lines(&base);
             let eta_s = &statics.eta;
@@ -487,6 +482,12 @@ impl Simulation {
                     }
                 }
             }
+            deriv_q = (0..dirs * nc)
+                .map(|r| {
+                    let a = [1usize, 0, 2][r / nc];
+                    (0..m).map(|k| dcart[a][(r % nc, k)]).collect()
+                })
+                .collect();
             let kin = SpinKinematics::new(x0s, theta, &line, v, dt, omega);
             let upstream = kin.upstream(omega);
             let rigid = kin.rigid(omega);
@@ -523,7 +524,8 @@ impl Simulation {
         let hub = if sc.hub.is_fixed() {
             None
         } else {
-            Some(super::hub::prepare_hub(&sc.source, &sc.hub, sc.duration_s, &base, &model, &damping, omega, &points, &statics.eta, &statics.forces_n, dt)?)
+            let rows = super::hub::HubRows { contact: &c_all, derivative: &deriv_q, probes: &probe_q };
+            Some(super::hub::prepare_hub(&sc.source, &sc.hub, sc.duration_s, &base, &model, &damping, omega, &points, rows, &statics.eta, &forces_static_cart, dt)?)
         };
         let sim = Simulation {
             dirs,
@@ -536,7 +538,6 @@ impl Simulation {
             probe_labels: sc.output.probes.clone(),
             hub,
             record_state: false,
-            probe_q,
             scenario: sc,
             base,
             model,

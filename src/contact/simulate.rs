@@ -149,8 +149,6 @@ pub struct Simulation {
     pub hub: Option<super::hub::HubRun>,
     /// Record the coupled run's full state at every step into [`RunOutput::states`].
     pub record_state: bool,
-    /// Probe rows over η (for the coupled run).
-    pub(super) probe_q: Vec<Vec<f64>>,
     pub(super) footprint: FootprintMode,
     pub(super) half_length_m: f64,
     /// Rim reactions (6 rows, empty when the base has none), momentum balance (x, y) and
@@ -216,9 +214,6 @@ impl Simulation {
     /// Step the run, keeping what was finished when a step fails: the output up to the last
     /// good step (with `cut_short_at_s` and `stopped_by` set) and the error that stopped it.
     pub fn run_partial(&self, interrupt: Option<&AtomicBool>, mut progress: impl FnMut(f64)) -> (RunOutput, Option<Error>) {
-        if let Some(hub) = &self.hub {
-            return self.run_coupled(hub, interrupt, progress);
-        }
         let start = std::time::Instant::now();
         let sc = &self.scenario;
         let nc = self.points.len();
@@ -229,6 +224,11 @@ impl Simulation {
         let nt_shear = if self.brush.is_some() { self.tangent_dirs() } else { 0 };
         let mut shear = Vec::with_capacity(self.n_steps * nt_shear * nc);
         let mut probes = Vec::with_capacity(self.n_steps * self.probe_rows.len());
+        let n_state = match (&self.hub, self.record_state) {
+            (Some(h), true) => h.foh.n_x,
+            _ => 0,
+        };
+        let mut states = Vec::with_capacity(self.n_steps * n_state);
         let stride = if sc.output.frame_rate_hz > 0.0 { (sc.sample_rate_hz / sc.output.frame_rate_hz).round().max(1.0) as usize } else { 0 };
         let n_frames = if stride > 0 { self.n_steps / stride + 1 } else { 0 };
         let mut frames = (stride > 0).then(|| Frames { t_s: Vec::with_capacity(n_frames), eta: Vec::with_capacity(n_frames * self.base.n_modes()) });
@@ -253,6 +253,7 @@ impl Simulation {
             forces.extend_from_slice(stepper.forces());
             shear.extend_from_slice(stepper.shear());
             probes.extend_from_slice(stepper.probes());
+            states.extend_from_slice(stepper.state());
             if let (Some(fr), true) = (frames.as_mut(), frame) {
                 fr.t_s.push(t);
                 fr.eta.extend_from_slice(stepper.eta());
@@ -274,7 +275,7 @@ impl Simulation {
             newton_max: stepper.newton_max,
             newton_worst_residual_n: stepper.newton_worst_residual_n,
             wall_s: start.elapsed().as_secs_f64(),
-            states: Vec::new(),
+            states,
         };
         (out, failure)
     }

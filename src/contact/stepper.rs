@@ -17,8 +17,10 @@
 //!    residual's static rim reaction), the momentum balance, probes, frames.
 //! 6. **Advance** the modal state: `y ← E y + (Eβ₁ + β₀) V⁻¹B F_n`.
 
+use super::coupled_foh::CoupledState;
 use super::foh::StepState;
 use super::general::General;
+use super::hub::{contact_h0, HubRun, ROW_MOMENTUM, ROW_WRENCH};
 use super::guards;
 use super::history::{history_for, History};
 use super::newton::Newton;
@@ -27,11 +29,29 @@ use super::ContactError;
 use crate::units::e1_to_iso8855;
 use faer::Mat;
 
+/// A moving hub's part of the stepper: the coupled tyre-and-hub state and its buffers.
+struct HubPlant<'a> {
+    run: &'a HubRun,
+    /// The fused step's predicted coupled state.
+    st: CoupledState,
+    /// This step's inputs: the contact forces (the step's blocks), then the known inputs.
+    u: Vec<f64>,
+    /// The coupled outputs without the step's own forces: the contact responses, then the
+    /// rim's height (quarter car).
+    out: Vec<f64>,
+    /// The output rows (hub wrench, momentum balance, hub motion) of this step.
+    rows: Vec<f64>,
+    /// The full state x = [q; q̇] of the last step ([`Simulation::record_state`]).
+    state: Vec<f64>,
+}
+
 /// The running state of one simulation.
 pub struct Stepper<'a> {
     sim: &'a Simulation,
-    /// The fused step's predicted modal state y_n (see `foh`).
+    /// The fused step's predicted modal state y_n (see `foh`), on a fixed hub.
     y: StepState,
+    /// A moving hub's coupled state (`[hub]` prescribed or quarter car), which replaces `y`.
+    hub: Option<HubPlant<'a>>,
     r: Vec<f64>,
     g: Vec<f64>,
     /// Forces of the previous step (the Newton start), and of this one.
@@ -66,9 +86,18 @@ impl<'a> Stepper<'a> {
     pub fn new(sim: &'a Simulation) -> Stepper<'a> {
         let nc = sim.points.len();
         let y = sim.foh.start(&sim.initial_state(), &sim.forces_static_cart);
-        let mut h0 = match &sim.green {
-            Some((g, _)) => g.h0(),
-            None => sim.foh.h0.clone(),
+        let hub = sim.hub.as_ref().map(|run| HubPlant {
+            run,
+            st: run.foh.start(&run.x0, &run.u0),
+            u: run.u0.clone(),
+            out: vec![0.0; run.foh.n_out],
+            rows: vec![0.0; run.rows.len()],
+            state: Vec::new(),
+        });
+        let mut h0 = match (&sim.green, &hub) {
+            (Some((g, _)), _) => g.h0(),
+            (None, Some(p)) => contact_h0(&p.run.foh, p.run.n_contact),
+            (None, None) => sim.foh.h0.clone(),
         };
         // Residual flexibility: the truncated modes respond instantly, u = (h₀ + G_res) F + r.
         if let Some(res) = &sim.residual {
@@ -78,6 +107,7 @@ impl<'a> Stepper<'a> {
         Stepper {
             sim,
             y,
+            hub,
             r: vec![0.0; sim.dirs * nc],
             g: vec![0.0; nc],
             f_prev: sim.statics.forces_n.clone(),
@@ -113,21 +143,46 @@ impl<'a> Stepper<'a> {
             for (ri, si) in self.r.iter_mut().zip(rest) {
                 *ri += si;
             }
+        } else if let Some(p) = self.hub.as_mut() {
+            // The coupled response, with the known inputs' (gravity, a prescribed rim
+            // acceleration) instantaneous part.
+            let foh = &p.run.foh;
+            let nk = p.run.n_contact;
+            p.run.known_at(t, &mut p.u[nk..]);
+            foh.response(&p.st, &mut p.out);
+            for i in 0..foh.n_out {
+                for j in nk..foh.n_in {
+                    p.out[i] += foh.h0[(i, j)] * p.u[j];
+                }
+            }
+            self.r.copy_from_slice(&p.out[..nk]);
         } else {
             sim.foh.response(&self.y, &mut self.r);
         }
-        guards::check_response(&self.r, &sim.points, t, n)?;
+        // A quarter car's response holds the rim's height (its last output): the guard is on
+        // the tyre's deformation. A prescribed rim's motion is not in the response but beside it.
+        let (rim_y, prescribed) = match &self.hub {
+            Some(p) => {
+                let rim = if p.out.len() > p.run.n_contact { p.out[p.run.n_contact] } else { 0.0 };
+                let (px, py) = p.run.prescribed_at(t);
+                (rim, [px, py])
+            }
+            None => (0.0, [0.0; 2]),
+        };
+        guards::check_response(&self.r, rim_y, &sim.points, t, n)?;
         let st = if let Some(gen) = self.general.as_mut() {
             if let (Some(sp), Some(br)) = (&self.spin, gen.brush.as_mut()) {
                 br.set_spin(sp.omega);
             }
             self.f.copy_from_slice(&self.f_prev);
+            gen.prescribed = prescribed;
             gen.solve(sim, &mut self.newton, &self.h0, &self.r, t, n, &mut self.f)?
         } else {
             let hub = sim.statics.hub_height_m;
-            let s_hub = sim.s0_m + sim.speed_m_per_s * t;
+            let [px, py] = prescribed;
+            let s_hub = sim.s0_m + sim.speed_m_per_s * t + px;
             for i in 0..nc {
-                self.g[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i] - self.r[i];
+                self.g[i] = sim.road_under_point(i, s_hub) - hub - py - sim.points.y_m[i] - self.r[i];
             }
             self.f.copy_from_slice(&self.f_prev);
             let st = match &sim.laws {
@@ -143,11 +198,28 @@ impl<'a> Stepper<'a> {
         // With friction: the brush's new deflections from the final forces, and the moment of
         // the contact forces about the axle on the tread's displacement, which the linear rim
         // reactions leave out (second order; it is what turns a free wheel).
+        // A moving hub: the coupled output rows on the completed step (the hub's motion is
+        // needed before the moment on the displacements, which is about the moving axle).
+        let mut hub_sample = None;
+        if let Some(p) = self.hub.as_mut() {
+            let f: &[f64] = match &self.general {
+                Some(g) => &g.fcart,
+                None => &self.f,
+            };
+            p.u[..p.run.n_contact].copy_from_slice(f);
+            p.run.rows.eval(&p.st, &p.u, &mut p.rows);
+            hub_sample = Some(p.run.sample(t, &p.rows));
+        }
         let mut m_second = 0.0;
         if let Some(gen) = self.general.as_mut() {
             gen.commit(&self.h0, &self.f, sim.dt_s);
             if let Some(br) = gen.brush.as_ref() {
-                m_second = gen.moment_z_on_displacements();
+                // A quarter car's rim translation is in the response; a prescribed one is not.
+                let rim = match (&self.hub, &hub_sample) {
+                    (Some(p), Some(h)) if p.run.motion.is_none() => [h.x_m, h.y_m],
+                    _ => [0.0; 2],
+                };
+                m_second = gen.moment_z_on_displacements(rim);
                 br.wanted_rates(&self.f, &mut self.deriv_want);
             }
         }
@@ -159,31 +231,54 @@ impl<'a> Stepper<'a> {
         // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
         let mut w = [0.0; 6];
         let total: f64 = self.f.iter().sum();
-        sim.mom_rows.eval(&self.y, f, &mut self.mom);
-        for ax in 0..3 {
-            self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
-        }
-        if sim.rim_rows.is_empty() {
-            w[..3].copy_from_slice(&self.mom);
-        } else {
-            sim.rim_rows.eval(&self.y, f, &mut self.rim);
-            if let Some(per_n) = sim.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty()) {
-                for (fi, t) in f.iter().zip(per_n) {
-                    for c in 0..6 {
-                        self.rim[c] += t[c] * fi;
+        let rim_per_n = sim.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty());
+        if let Some(p) = &self.hub {
+            // The hub wrench from the coupled rows (the rim reactions where the base has them,
+            // else the momentum balance, which is also the check).
+            self.mom = [p.rows[ROW_MOMENTUM], p.rows[ROW_MOMENTUM + 1], 0.0];
+            if sim.base.rim_reaction.is_some() {
+                w.copy_from_slice(&p.rows[ROW_WRENCH..ROW_WRENCH + 6]);
+                if let Some(per_n) = rim_per_n {
+                    for (fi, tr) in f.iter().zip(per_n) {
+                        for c in 0..6 {
+                            w[c] += tr[c] * fi;
+                        }
                     }
                 }
-            }
-            w = self.rim;
-            w[5] += m_second;
-            if sim.use_momentum {
+                w[5] += m_second;
+            } else {
                 w[..3].copy_from_slice(&self.mom);
+            }
+        } else {
+            sim.mom_rows.eval(&self.y, f, &mut self.mom);
+            for ax in 0..3 {
+                self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
+            }
+            if sim.rim_rows.is_empty() {
+                w[..3].copy_from_slice(&self.mom);
+            } else {
+                sim.rim_rows.eval(&self.y, f, &mut self.rim);
+                if let Some(per_n) = rim_per_n {
+                    for (fi, t) in f.iter().zip(per_n) {
+                        for c in 0..6 {
+                            self.rim[c] += t[c] * fi;
+                        }
+                    }
+                }
+                w = self.rim;
+                w[5] += m_second;
+                if sim.use_momentum {
+                    w[..3].copy_from_slice(&self.mom);
+                }
             }
         }
         let fi = e1_to_iso8855([w[0], w[1], w[2]]);
         let mi = e1_to_iso8855([w[3], w[4], w[5]]);
         let wrench = [fi[0], fi[1], fi[2], mi[0], mi[1], mi[2]];
         guards::check_wrench(&wrench, t, n)?;
+        if let Some(h) = &hub_sample {
+            guards::check_hub(h, t, n)?;
+        }
         // Committed from here on: the step succeeded.
         if let Some(h) = self.history.as_mut() {
             for i in 0..f.len() {
@@ -247,24 +342,43 @@ impl<'a> Stepper<'a> {
             newton_iterations: st.iterations,
             fz_momentum_n: mom_iso[2],
             fx_momentum_n: mom_iso[0],
-            hub: None,
+            hub: hub_sample,
             shear_force_n: shear,
             friction_power_w: friction_power,
             wheel,
         };
-        if !sim.probe_rows.is_empty() {
-            sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
+        if let Some(p) = self.hub.as_mut() {
+            let run = p.run;
+            if !run.probe_rows.is_empty() {
+                run.probe_rows.eval(&p.st, &p.u, &mut self.probe_buf);
+            }
+            if !run.derivative_rows.is_empty() {
+                let want = &self.deriv_want;
+                run.derivative_rows.eval_where(&p.st, &p.u, &mut self.deriv_buf, |r| want[r % nc]);
+            }
+            if frame || sim.record_state {
+                p.state = run.foh.state_of(&p.st, &p.u);
+                if frame {
+                    self.eta_buf.clear();
+                    self.eta_buf.extend_from_slice(&p.state[..sim.base.n_modes()]);
+                }
+            }
+            run.foh.advance(&mut p.st, &p.u);
+        } else {
+            if !sim.probe_rows.is_empty() {
+                sim.probe_rows.eval(&self.y, f, &mut self.probe_buf);
+            }
+            if !sim.deriv_rows.is_empty() {
+                let want = &self.deriv_want;
+                sim.deriv_rows.eval_where(&self.y, f, &mut self.deriv_buf, |r| want[r % nc]);
+            }
+            if frame {
+                let x = sim.foh.to_state(&sim.foh.state_of(&self.y, f));
+                self.eta_buf.clear();
+                self.eta_buf.extend_from_slice(&x[..sim.base.n_modes()]);
+            }
+            sim.foh.advance(&mut self.y, f);
         }
-        if !sim.deriv_rows.is_empty() {
-            let want = &self.deriv_want;
-            sim.deriv_rows.eval_where(&self.y, f, &mut self.deriv_buf, |r| want[r % nc]);
-        }
-        if frame {
-            let x = sim.foh.to_state(&sim.foh.state_of(&self.y, f));
-            self.eta_buf.clear();
-            self.eta_buf.extend_from_slice(&x[..sim.base.n_modes()]);
-        }
-        sim.foh.advance(&mut self.y, f);
         if let Some(br) = self.general.as_mut().and_then(|g| g.brush.as_mut()) {
             br.set_rate(&self.deriv_buf, sim.dirs);
         }
@@ -295,6 +409,12 @@ impl<'a> Stepper<'a> {
     /// The probe displacements of the last finished step, m.
     pub fn probes(&self) -> &[f64] {
         &self.probe_buf
+    }
+
+    /// A moving hub's full coupled state x = [q; q̇] of the last step, when the run records
+    /// it ([`Simulation::record_state`]); empty otherwise.
+    pub fn state(&self) -> &[f64] {
+        self.hub.as_ref().map_or(&[], |p| &p.state[..])
     }
 
     /// The modal coordinates η of the last step that kept a frame.

@@ -16,7 +16,8 @@
 //!
 //! `M_h = diag(m_u, m_u, m_s)` (`m_u` the whole unsprung mass, the tyre's `m_t` included),
 //! `K_h`, `C_h` the bushing (x) and the suspension spring and damper (y_u–y_s), `N_c` the
-//! contact forces' directions on the hub (+y for today's vertical contact), and gravity the
+//! contact inputs' directions on the hub (+y for the vertical contact; per Cartesian block
+//! `e_y`, `e_x` or none with road normals or friction), and gravity the
 //! constant `−(m_s + m_u) g` on `y_u` that the static contact force `(m_s + m_u) g` balances.
 //! A contact point's displacement along its load direction is `Φ_c η + N_c h`.
 //!

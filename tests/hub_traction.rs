@@ -1,0 +1,125 @@
+//! A moving hub with the contact beyond the vertical (road normals, friction): the coupled
+//! tyre-and-hub state through the same contact step as a fixed hub. Each against a second
+//! path: a rim prescribed at rest against the fixed hub, a hub pushed forward against a fixed
+//! hub at the same slip (only relative motion counts), and a quarter car's fore–aft bushing
+//! against the force it must hold (the unsprung mass's momentum).
+
+use crate::util;
+use rolltyre::contact::simulate::{HubRecord, Simulation};
+
+const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
+const BUMP: &str = "road={ spacing_m = 0.001, lead_in_m = 0.6, section = [{ kind = \"cosine_bump\", height_m = 0.004, length_m = 0.05 }, { kind = \"flat\", length_m = 10.0 }] }";
+const V: f64 = 30.0 / 3.6;
+/// The free-rolling spin of the default ring at 30 km/h with μ = 1 (docs/wheel.md): Fx is the
+/// rolling resistance alone, far from saturation.
+const FREE_ROLLING: &str = "wheel.spin_rad_per_s=-27.4617";
+
+fn sim(sets: &[&str]) -> Simulation {
+    util::default_sim(sets)
+}
+
+fn mean(r: &[HubRecord], from: f64, f: impl Fn(&HubRecord) -> f64) -> f64 {
+    let t: Vec<&HubRecord> = r.iter().filter(|x| x.t_s >= from).collect();
+    t.iter().map(|x| f(x)).sum::<f64>() / t.len() as f64
+}
+
+#[test]
+fn a_rim_prescribed_at_rest_rolls_as_the_fixed_hub_with_road_normals_and_friction() {
+    // The coupled system (tyre modes relative to the rim, the rim's acceleration an input) is a
+    // second discretisation of the same model: real first-order form, its own eigenvectors. With
+    // the rim held still it must give the fixed hub's forces over a 4 mm bump, where the road
+    // normals tilt and the tread slides.
+    let common = ["speed_kmh=30", BUMP, "duration_s=0.12", "contact.friction.mu=1.0", "contact.normal=\"road\"", FREE_ROLLING];
+    let fixed = util::records(&sim(&common));
+    let mut sets = common.to_vec();
+    sets.push("hub={ kind = \"prescribed\", t_s = [0.0, 0.2], y_m = [0.0, 0.0], x_m = [0.0, 0.0] }");
+    let rest = util::records(&sim(&sets));
+    assert_eq!(fixed.len(), rest.len());
+    for (c, name) in [(0usize, "Fx"), (2, "Fz"), (4, "My")] {
+        let (lo, hi) = fixed.iter().map(|x| x.wrench[c]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let worst = fixed.iter().zip(&rest).map(|(a, b)| (a.wrench[c] - b.wrench[c]).abs()).fold(0.0, f64::max);
+        eprintln!("{name}: fixed hub {lo:.2}..{hi:.2}, rim prescribed at rest differs by at most {worst:.3e}");
+        assert!(hi - lo > 10.0, "{name} hardly moves over the bump ({lo}..{hi}): the test needs a response");
+        assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
+    }
+    let slide = |r: &[HubRecord]| r.iter().map(|x| x.friction_power_w).fold(0.0, f64::max);
+    assert!(slide(&fixed) > 0.0, "the tread never slid: the comparison does not reach the slip branch");
+    assert!((slide(&fixed) - slide(&rest)).abs() < 1e-6 * slide(&fixed), "peak friction power {} vs {}", slide(&fixed), slide(&rest));
+}
+
+#[test]
+fn a_hub_pushed_forward_brakes_the_tread_as_a_fixed_hub_at_the_same_slip() {
+    // Only the motion relative to the road counts: a rim driven forward at δv on top of the
+    // run's speed v, spinning at Ω, slips as a fixed hub whose wheel spins at Ω/(1 + δ). The
+    // prescribed path takes the rim's motion into the road lookup and the tread's slip; the
+    // fixed path has it in the spin alone.
+    let delta = 0.002;
+    let omega = -27.4617f64;
+    let t_end = 0.5;
+    let push = format!("hub={{ kind = \"prescribed\", t_s = [0.0, {t_end}], x_m = [0.0, {:e}], y_m = [0.0, 0.0] }}", delta * V * t_end);
+    let spin = format!("wheel.spin_rad_per_s={omega:e}");
+    let common = ["speed_kmh=30", FLAT, "duration_s=0.45", "contact.friction.mu=1.0"];
+    let mut a = common.to_vec();
+    a.extend([spin.as_str(), push.as_str()]);
+    let pushed = util::records(&sim(&a));
+    let spin_b = format!("wheel.spin_rad_per_s={:e}", omega / (1.0 + delta));
+    let mut b = common.to_vec();
+    b.push(&spin_b);
+    let slower = util::records(&sim(&b));
+    let mut c = common.to_vec();
+    c.push(&spin);
+    let reference = util::records(&sim(&c));
+    let from = 0.3;
+    let (fa, fb, f0) = (mean(&pushed, from, |x| x.wrench[0]), mean(&slower, from, |x| x.wrench[0]), mean(&reference, from, |x| x.wrench[0]));
+    let hub_x = pushed.last().unwrap().hub.unwrap().x_m;
+    eprintln!("mean Fx over t ≥ {from} s: rim pushed at {delta} v {fa:.3} N; fixed hub at Ω/(1+δ) {fb:.3} N; fixed hub at Ω {f0:.3} N (hub x at the end {hub_x:.5} m)");
+    // The push brakes the wheel: the force must move by the slip's share, and both paths agree
+    // on that change to 1 %.
+    assert!(fb - f0 < -100.0, "the slower spin hardly brakes ({f0} → {fb} N): the test needs a slip response");
+    assert!(((fa - f0) - (fb - f0)).abs() < 0.01 * (fb - f0).abs(), "Fx change from the push {:.3} N vs from the slower spin {:.3} N", fa - f0, fb - f0);
+    assert!((hub_x - delta * V * 0.45).abs() < 1e-9, "hub x {hub_x} vs the prescribed {}", delta * V * 0.45);
+}
+
+#[test]
+fn a_free_wheel_on_a_quarter_car_holds_its_rolling_resistance_in_the_fore_aft_bushing() {
+    // Steady free rolling on a quarter car: the wheel carrier's mean acceleration vanishes, so
+    // the bushing holds the tyre's mean Fx, x̄ = F̄x / k_x (the unsprung mass's momentum); the
+    // free wheel's torque balance about the moving axle gives My = 0; and the rolling
+    // resistance is the fixed hub's at the same load. A fixed hub at the static height rolls
+    // at about 3529 N, the quarter car at its static load: the fixed hub is run again at the
+    // height that brings its rolling load to the quarter car's (a prescribed spin would not do
+    // as the comparison: the hub's 0.1 mm of rise changes the rolling radius by enough to move
+    // Fx by tens of N through the slip stiffness, 2.7e5 N).
+    let k_x = 3e5;
+    let common = ["speed_kmh=30", FLAT, "duration_s=1.2", "contact.friction.mu=1.0", FREE_ROLLING, "wheel.spin=\"free\""];
+    let from = 0.9;
+    let first = util::records(&sim(&common));
+    let load = sim(&["duration_s=0.001"]).statics.total_n;
+    let rolling = mean(&first, from, |x| x.wrench[2]);
+    let matched = format!("load_n={:e}", load * load / rolling);
+    let mut f = common.to_vec();
+    f.push(&matched);
+    let fixed = util::records(&sim(&f));
+    let mut q = common.to_vec();
+    let kx = format!("hub={{ kind = \"quarter_car\", bushing_x_n_per_m = {k_x:e} }}");
+    q.push(&kx);
+    let car = util::records(&sim(&q));
+    let fx = |x: &HubRecord| x.wrench[0];
+    let fz = |x: &HubRecord| x.wrench[2];
+    let (f_car, f_fixed) = (mean(&car, from, fx), mean(&fixed, from, fx));
+    let (z_car, z_fixed) = (mean(&car, from, fz), mean(&fixed, from, fz));
+    let x_bar = mean(&car, from, |x| x.hub.unwrap().x_m);
+    let my = mean(&car, from, |x| x.wrench[4]);
+    eprintln!(
+        "free rolling: quarter car Fx {f_car:.3} N at Fz {z_car:.1} N (RR coefficient {:.5}), fixed hub Fx {f_fixed:.3} N at Fz {z_fixed:.1} N ({:.5}); bushing x̄ {x_bar:.4e} m → k_x x̄ = {:.3} N; quarter car My {my:.4} N·m",
+        -f_car / z_car,
+        -f_fixed / z_fixed,
+        k_x * x_bar
+    );
+    assert!(f_fixed < -10.0, "no rolling resistance to hold ({f_fixed} N)");
+    assert!((k_x * x_bar - f_car).abs() < 0.01 * f_car.abs(), "bushing force {:.3} N vs the tyre's mean Fx {f_car:.3} N", k_x * x_bar);
+    assert!(my.abs() < 1e-2, "a free wheel on the quarter car: steady My {my:.5} N·m, expected 0");
+    assert!((z_car - z_fixed).abs() < 2e-3 * z_car, "the loads were not matched: {z_car} vs {z_fixed} N");
+    assert!((f_car - f_fixed).abs() < 0.01 * f_fixed.abs(), "rolling resistance at the same load: quarter car {f_car:.3} N vs fixed hub {f_fixed:.3} N");
+    assert!(car.iter().all(|x| x.wheel.is_some()), "a moving hub with friction writes the wheel columns");
+}
