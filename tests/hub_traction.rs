@@ -123,3 +123,37 @@ fn a_free_wheel_on_a_quarter_car_holds_its_rolling_resistance_in_the_fore_aft_bu
     assert!((f_car - f_fixed).abs() < 0.01 * f_fixed.abs(), "rolling resistance at the same load: quarter car {f_car:.3} N vs fixed hub {f_fixed:.3} N");
     assert!(car.iter().all(|x| x.wheel.is_some()), "a moving hub with friction writes the wheel columns");
 }
+
+#[test]
+fn a_3d_tyre_on_a_rim_prescribed_at_rest_gives_the_fixed_hubs_wrench_over_a_half_width_cleat() {
+    // The shipped 3D base over the cleat under its right half (road normals, friction): the
+    // lateral block's forces reach the hub through the coupled state's lateral momentum row
+    // (the rim is held laterally), and the 3D base's hub force comes from the momentum balance
+    // on either hub. Fy and Mx appear, and both hubs give the same wrench.
+    let road = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("roads/cleat-right-half-3d.road.toml");
+    let road = format!("road={}", toml::Value::String(road.to_string_lossy().into_owned()));
+    let common = [
+        "tyre=\"torus-coarse\"",
+        road.as_str(),
+        "speed_kmh=20",
+        "duration_s=0.3",
+        "load_n=2000",
+        "contact.window_deg=30",
+        "contact.stiffness_n_per_m=1e5",
+        "contact.footprint_half_width_m=0.02",
+        "contact.normal=\"road\"",
+        "contact.friction.mu=1.0",
+    ];
+    let fixed = util::records(&sim(&common));
+    let mut sets = common.to_vec();
+    sets.push("hub={ kind = \"prescribed\", t_s = [0.0, 0.4], y_m = [0.0, 0.0] }");
+    let rest = util::records(&sim(&sets));
+    assert_eq!(fixed.len(), rest.len());
+    for (c, name) in [(0usize, "Fx"), (1, "Fy"), (2, "Fz"), (3, "Mx")] {
+        let (lo, hi) = fixed.iter().map(|x| x.wrench[c]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let worst = fixed.iter().zip(&rest).map(|(a, b)| (a.wrench[c] - b.wrench[c]).abs()).fold(0.0, f64::max);
+        eprintln!("3D {name}: fixed hub {lo:.3}..{hi:.3}, rim prescribed at rest differs by at most {worst:.3e}");
+        assert!(hi - lo > 1.0, "{name} hardly moves over the cleat ({lo}..{hi}): the test needs a response");
+        assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
+    }
+}

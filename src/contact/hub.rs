@@ -26,9 +26,9 @@ use faer::Mat;
 
 /// Output rows of a coupled run, in this order.
 pub const ROW_WRENCH: usize = 0; // 6 rows: fx fy fz mx my mz (e1, tyre on hub)
-pub const ROW_MOMENTUM: usize = 6; // 2 rows: x, y
-pub const ROW_HUB: usize = 8; // x, y, vx, vy, sprung y, sprung acceleration, suspension force (dynamic part)
-pub const N_ROWS: usize = 15;
+pub const ROW_MOMENTUM: usize = 6; // 3 rows: x, y, z (e1)
+pub const ROW_HUB: usize = 9; // x, y, vx, vy, sprung y, sprung acceleration, suspension force (dynamic part)
+pub const N_ROWS: usize = 16;
 
 /// One sample of the hub's motion (quarter car or prescribed), e1 axes.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -197,8 +197,8 @@ pub fn prepare_hub(
     // Hub wrench: the rim reactions as on a fixed hub (contact/prepare.rs): R η, the
     // centrifugal prestress Ω² R_G1 η, and the material damping's rim share
     // (β R + α Γ)(η̇ + Ω P_d η) on the body-frame rate.
+    let gamma6 = base.rigid_body_participation();
     if let Some(r) = &base.rim_reaction {
-        let gamma6 = base.rigid_body_participation();
         let pd = &model.ops.P_d;
         let rim_kg1 = base.prestress.as_ref().filter(|_| model.prestress_kg1.is_some()).map(|p| &p.rim_kg1);
         for c in 0..6 {
@@ -210,14 +210,15 @@ pub fn prepare_hub(
             }
         }
     }
-    // Momentum balance: Σ F n − Γᵀ η̈ − m_t ä, with [η̈; ḧ] = lower rows of A x + B u.
-    let acc_idx = [coupled.index(HubCoord::HubX), coupled.index(HubCoord::HubY)];
-    let known_acc = [coupled.known_index(KnownInput::HubAccX), coupled.known_index(KnownInput::HubAccY)];
-    for ax in 0..2 {
+    // Momentum balance: Σ F n − Γᵀ η̈ − m_t ä, with [η̈; ḧ] = lower rows of A x + B u; along
+    // z (3D bases) the rim is held, so ä_z = 0 and the lateral forces' own share is block 2's.
+    let acc_idx = [coupled.index(HubCoord::HubX), coupled.index(HubCoord::HubY), None];
+    let known_acc = [coupled.known_index(KnownInput::HubAccX), coupled.known_index(KnownInput::HubAccY), None];
+    for ax in 0..3 {
         let row = ROW_MOMENTUM + ax;
         let mut w = vec![0.0; n_q];
         for k in 0..m {
-            w[k] = part.gamma[ax][k];
+            w[k] = if ax < 2 { part.gamma[ax][k] } else { gamma6[(2, k)] };
         }
         if let Some(i) = acc_idx[ax] {
             w[i] = part.tyre_mass_kg;
@@ -229,7 +230,7 @@ pub fn prepare_hub(
             d_rows[row][j] = -(0..n_q).map(|i| w[i] * ss.b[(n_q + i, j)]).sum::<f64>();
         }
         for (i, d) in dirs.iter().enumerate() {
-            d_rows[row][i] += d[ax];
+            d_rows[row][i] += if ax < 2 { d[ax] } else if i / nc == 2 { 1.0 } else { 0.0 };
         }
         if let Some(j) = known_acc[ax] {
             d_rows[row][j] -= part.tyre_mass_kg;

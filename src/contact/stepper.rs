@@ -16,6 +16,10 @@
 //! 5. **Outputs** at t_n on the true state `z_n = y_n + β₁V⁻¹B F_n`: rim reactions (+ the
 //!    residual's static rim reaction), the momentum balance, probes, frames.
 //! 6. **Advance** the modal state: `y ← E y + (Eβ₁ + β₀) V⁻¹B F_n`.
+//!
+//! A moving hub (`[hub]` prescribed or quarter car) replaces the modal state by the coupled
+//! tyre-and-hub state ([`super::hub::HubRun`]): its response (with the known inputs' part) is
+//! `r`, its rows give the outputs, and the contact solve is the same.
 
 use super::coupled_foh::CoupledState;
 use super::foh::StepState;
@@ -195,9 +199,6 @@ impl<'a> Stepper<'a> {
         self.newton_total += st.iterations;
         self.newton_max = self.newton_max.max(st.iterations);
         self.newton_worst_residual_n = self.newton_worst_residual_n.max(st.residual_n);
-        // With friction: the brush's new deflections from the final forces, and the moment of
-        // the contact forces about the axle on the tread's displacement, which the linear rim
-        // reactions leave out (second order; it is what turns a free wheel).
         // A moving hub: the coupled output rows on the completed step (the hub's motion is
         // needed before the moment on the displacements, which is about the moving axle).
         let mut hub_sample = None;
@@ -210,6 +211,9 @@ impl<'a> Stepper<'a> {
             p.run.rows.eval(&p.st, &p.u, &mut p.rows);
             hub_sample = Some(p.run.sample(t, &p.rows));
         }
+        // With friction: the brush's new deflections from the final forces, and the moment of
+        // the contact forces about the axle on the tread's displacement, which the linear rim
+        // reactions leave out (second order; it is what turns a free wheel).
         let mut m_second = 0.0;
         if let Some(gen) = self.general.as_mut() {
             gen.commit(&self.h0, &self.f, sim.dt_s);
@@ -231,46 +235,44 @@ impl<'a> Stepper<'a> {
         // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
         let mut w = [0.0; 6];
         let total: f64 = self.f.iter().sum();
-        let rim_per_n = sim.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty());
-        if let Some(p) = &self.hub {
-            // The hub wrench from the coupled rows (the rim reactions where the base has them,
-            // else the momentum balance, which is also the check).
-            self.mom = [p.rows[ROW_MOMENTUM], p.rows[ROW_MOMENTUM + 1], 0.0];
-            if sim.base.rim_reaction.is_some() {
-                w.copy_from_slice(&p.rows[ROW_WRENCH..ROW_WRENCH + 6]);
-                if let Some(per_n) = rim_per_n {
-                    for (fi, tr) in f.iter().zip(per_n) {
-                        for c in 0..6 {
-                            w[c] += tr[c] * fi;
-                        }
+        // The momentum balance and the rim reactions: from the coupled rows on a moving hub,
+        // else from the modal state's rows.
+        let has_rim = match &self.hub {
+            Some(p) => {
+                self.mom.copy_from_slice(&p.rows[ROW_MOMENTUM..ROW_MOMENTUM + 3]);
+                let has = sim.base.rim_reaction.is_some();
+                if has {
+                    self.rim.copy_from_slice(&p.rows[ROW_WRENCH..ROW_WRENCH + 6]);
+                }
+                has
+            }
+            None => {
+                sim.mom_rows.eval(&self.y, f, &mut self.mom);
+                for ax in 0..3 {
+                    self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
+                }
+                let has = !sim.rim_rows.is_empty();
+                if has {
+                    sim.rim_rows.eval(&self.y, f, &mut self.rim);
+                }
+                has
+            }
+        };
+        if has_rim {
+            if let Some(per_n) = sim.residual.as_ref().map(|r| r.rim_per_n.as_slice()).filter(|r| !r.is_empty()) {
+                for (fi, t) in f.iter().zip(per_n) {
+                    for c in 0..6 {
+                        self.rim[c] += t[c] * fi;
                     }
                 }
-                w[5] += m_second;
-            } else {
+            }
+            w = self.rim;
+            w[5] += m_second;
+            if sim.use_momentum {
                 w[..3].copy_from_slice(&self.mom);
             }
         } else {
-            sim.mom_rows.eval(&self.y, f, &mut self.mom);
-            for ax in 0..3 {
-                self.mom[ax] += f.iter().zip(&sim.mom_force[ax]).map(|(a, b)| a * b).sum::<f64>();
-            }
-            if sim.rim_rows.is_empty() {
-                w[..3].copy_from_slice(&self.mom);
-            } else {
-                sim.rim_rows.eval(&self.y, f, &mut self.rim);
-                if let Some(per_n) = rim_per_n {
-                    for (fi, t) in f.iter().zip(per_n) {
-                        for c in 0..6 {
-                            self.rim[c] += t[c] * fi;
-                        }
-                    }
-                }
-                w = self.rim;
-                w[5] += m_second;
-                if sim.use_momentum {
-                    w[..3].copy_from_slice(&self.mom);
-                }
-            }
+            w[..3].copy_from_slice(&self.mom);
         }
         let fi = e1_to_iso8855([w[0], w[1], w[2]]);
         let mi = e1_to_iso8855([w[3], w[4], w[5]]);
