@@ -157,3 +157,36 @@ fn a_3d_tyre_on_a_rim_prescribed_at_rest_gives_the_fixed_hubs_wrench_over_a_half
         assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
     }
 }
+
+#[test]
+fn over_a_cleat_the_tyres_work_on_the_wheel_carrier_is_its_energy_and_the_bushings_dissipation() {
+    // The fore–aft equation of the wheel carrier (the unsprung mass less the tyre model's own,
+    // which moves in the tyre's momentum): (m_u − m_t) ẍ = F_x − c_x ẋ − k_x x, with F_x the hub
+    // force that hub.csv exports (the rim reactions). Over the cleat with friction, the work of
+    // F_x on the carrier, ∫ F_x ẋ dt (trapezoidal over the samples), must be the change of its
+    // kinetic and bushing energy plus the bushing damper's dissipation ∫ c_x ẋ² dt.
+    let cleat = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("roads/cleat-10mm-x-20mm.road.toml");
+    let road = format!("road={}", toml::Value::String(cleat.to_string_lossy().into_owned()));
+    let s = sim(&["speed_kmh=30", &road, "road_start_m=0.3", "duration_s=0.3", "contact.normal=\"road\"", "contact.friction.mu=1.0", FREE_ROLLING, "hub.kind=\"quarter_car\""]);
+    let hub = s.hub.as_ref().unwrap();
+    let rolltyre::wheel::HubSpec::QuarterCar(qc) = &s.scenario.hub else { panic!("a quarter car") };
+    let (k, c) = (qc.bushing_x_n_per_m, qc.bushing_x_n_s_per_m);
+    let m = qc.unsprung_mass_kg - hub.participation.tyre_mass_kg;
+    let r = util::records(&s);
+    let (mut work, mut dissipated, mut scale) = (0.0, 0.0, 0.0);
+    for w in r.windows(2) {
+        let (a, b) = (w[0].hub.unwrap(), w[1].hub.unwrap());
+        let dt = w[1].t_s - w[0].t_s;
+        let p = 0.5 * (w[0].wrench[0] * a.vx_m_per_s + w[1].wrench[0] * b.vx_m_per_s) * dt;
+        work += p;
+        scale += p.abs();
+        dissipated += 0.5 * c * (a.vx_m_per_s.powi(2) + b.vx_m_per_s.powi(2)) * dt;
+    }
+    let energy = |h: rolltyre::contact::hub::HubSample| 0.5 * m * h.vx_m_per_s.powi(2) + 0.5 * k * h.x_m.powi(2);
+    let stored = energy(r.last().unwrap().hub.unwrap()) - energy(r[0].hub.unwrap());
+    let residual = work - stored - dissipated;
+    let x_max = r.iter().map(|x| x.hub.unwrap().x_m.abs()).fold(0.0, f64::max);
+    eprintln!("wheel carrier over the cleat: work of Fx {work:.6e} J (∫|Fx ẋ| {scale:.4e} J), stored {stored:.6e} J, bushing damper {dissipated:.6e} J, residual {residual:.3e} J; hub x up to {x_max:.3e} m");
+    assert!(x_max > 1e-4, "the hub hardly moves fore and aft ({x_max} m): nothing to balance");
+    assert!(residual.abs() < 1e-5 * scale, "energy of the wheel carrier: residual {residual:e} J of {scale:e} J moved");
+}
