@@ -58,7 +58,8 @@ fn main() {
         let _ = std::fs::remove_dir_all(&dir);
     }
     // The default scenario with friction and road normals, and with a free wheel, against
-    // without (modal path, 100 modes, one thread): `ROLLTYRE_BENCH_FRICTION=0` skips it.
+    // without, on a fixed hub and on the quarter car (modal path, 100 modes, one thread):
+    // `ROLLTYRE_BENCH_FRICTION=0` skips it.
     if std::env::var("ROLLTYRE_BENCH_FRICTION").map(|v| v != "0").unwrap_or(true) {
         for (label, extra) in [
             ("frictionless, vertical", vec![]),
@@ -66,6 +67,11 @@ fn main() {
             (
                 "friction mu = 0.8, road normals, free wheel",
                 vec!["contact.friction.mu=0.8".to_string(), "contact.normal=\"road\"".to_string(), "wheel.spin=\"free\"".to_string()],
+            ),
+            ("quarter car, frictionless, vertical", vec!["hub.kind=\"quarter_car\"".to_string()]),
+            (
+                "quarter car, friction mu = 0.8, road normals, free wheel",
+                vec!["hub.kind=\"quarter_car\"".to_string(), "contact.friction.mu=0.8".to_string(), "contact.normal=\"road\"".to_string(), "wheel.spin=\"free\"".to_string()],
             ),
         ] {
             let mut sets = vec![format!("duration_s={duration}")];
