@@ -63,13 +63,18 @@ const BUMP: &str = "road={ spacing_m = 0.001, lead_in_m = 0.2, section = [{ kind
 fn main() {
     // Over a bump (points enter and leave contact: the Newton cache misses), 0.06 s at 20 kHz
     // (1 m at the default 60 km/h, the bump 0.2 m in).
-    let cases: [(&str, Vec<&str>); 4] = [
+    let cases: [(&str, Vec<&str>); 6] = [
         ("default scenario, modal path", vec!["duration_s=0.06"]),
         ("bump, modal path", vec!["duration_s=0.06", BUMP]),
         ("bump, Green's-function path", vec!["duration_s=0.06", BUMP, "solver=\"green\""]),
         (
             "bump, road normals, friction, free wheel",
             vec!["duration_s=0.06", BUMP, "contact.normal=\"road\"", "contact.friction.mu=0.8", "wheel.spin=\"free\""],
+        ),
+        ("bump, quarter car", vec!["duration_s=0.06", BUMP, "hub.kind=\"quarter_car\""]),
+        (
+            "bump, quarter car, road normals, friction, free wheel",
+            vec!["duration_s=0.06", BUMP, "hub.kind=\"quarter_car\"", "contact.normal=\"road\"", "contact.friction.mu=0.8", "wheel.spin=\"free\""],
         ),
     ];
     let mut failed = Vec::new();
