@@ -10,7 +10,8 @@
 //! 2. tangential: the brush's stick/slip solve with the normal forces' tangential displacement
 //!    `t · (H₀ f_n)` ([`super::friction::Brush::solve`]);
 //!
-//! until the tangential forces change by less than the Newton tolerance. Without friction
+//! until the tangential forces change by less than the Newton tolerance (or the next change is
+//! predicted below it: see the loop). Without friction
 //! one normal solve is the step.
 
 use super::friction::{Brush, BrushStats};
@@ -204,6 +205,7 @@ impl General {
         }
         let max_outer = sc.contact.friction.max_iter;
         let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
+        let mut prev_delta = f64::INFINITY;
         for outer in 0..max_outer {
             // Normal: γ with the tangential forces' displacement.
             let has_ft = self.brush.is_some() && self.ft.iter().any(|v| *v != 0.0);
@@ -251,9 +253,17 @@ impl General {
             }
             let delta = self.ft.iter().zip(&self.ft_new).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             std::mem::swap(&mut self.ft, &mut self.ft_new);
-            if delta <= sc.contact.newton_tol_n && outer > 0 {
+            // Converged when the tangential forces change by less than the tolerance, or when
+            // the next change is predicted below it: the stick/slip sets stayed as they were,
+            // and the iteration contracts by at least half, so the changes still to come sum to
+            // at most ρ δ / (1 − ρ) ≤ 2 ρ δ ≤ 2 tol (on the class C road the changes fall
+            // 10 N → 5e-2 → 2e-4 N, and the fourth iteration only confirmed the third).
+            let tol = sc.contact.newton_tol_n;
+            let contracting = bs.iterations <= 1 && delta <= 0.5 * prev_delta;
+            if outer > 0 && (delta <= tol || (contracting && delta * delta <= tol * prev_delta)) {
                 break;
             }
+            prev_delta = delta;
             if outer + 1 == max_outer {
                 return Err(ContactError::NoConvergence { t_s, step, iterations: outer + 1, residual_n: delta });
             }
