@@ -8,7 +8,6 @@ use super::friction::{BrushSetup, SpinKinematics};
 use crate::scenario::params::NormalMode;
 use super::stability::{self, Stability};
 use super::newton::Newton;
-use super::normal::BLOCK;
 use super::preload::{solve_static, Target};
 use super::residual::residual_for;
 use crate::scenario::params::{Footprint, HubForce, Scenario, SolverPath};
@@ -449,8 +448,8 @@ impl Simulation {
             ));
         }
         let stability = Stability { rho_normal: rho_n, rho_tangential: rho_t, contact_resonance_hz: resonance };
-        let mut deriv_rows: Vec<Vec<c64>> = vec![Vec::new(); dirs * nc];
-        // The same rows over x = [η; η̇] (real), for a moving hub's coupled state.
+        // With friction, the points' ∂u/∂θ over η in the step's blocks (the rim-fixed state's
+        // rows below, and a moving hub's coupled state's); empty without.
         let mut deriv_q: Vec<Vec<f64>> = Vec::new();
         let brush = if friction {
             let (theta, line) = points.angles_and_lines(&base);
@@ -474,16 +473,9 @@ impl Simulation {
             let dcart = points.cartesian_derivative_rows(&base, &model.ops.G_phi, sc.formulation == Formulation::Paper);
             let dw0: Vec<[f64; 3]> = (0..nc).map(|i| std::array::from_fn(|a| (0..base.n_modes()).map(|k| dcart[a][(i, k)] * eta_s[k]).sum())).collect();
             let m = base.n_modes();
-            for a in 0..3 {
-                if BLOCK[a] < dirs {
-                    for i in 0..nc {
-                        let q: Vec<f64> = (0..2 * m).map(|j| if j < m { dcart[a][(i, j)] } else { 0.0 }).collect();
-                        deriv_rows[BLOCK[a] * nc + i] = foh.state_row(&q);
-                    }
-                }
-            }
             deriv_q = (0..dirs * nc)
                 .map(|r| {
+                    // Blocks [y; x; z] (see `normal::BLOCK`).
                     let a = [1usize, 0, 2][r / nc];
                     (0..m).map(|k| dcart[a][(r % nc, k)]).collect()
                 })
@@ -493,7 +485,6 @@ impl Simulation {
             let rigid = kin.rigid(omega);
             Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, dw0, kin })
         } else {
-            deriv_rows.clear();
             None
         };
         // A free wheel (crate::wheel::spin): something must drive it, and its step is explicit
@@ -521,6 +512,10 @@ impl Simulation {
                 ));
             }
         }
+        let deriv_rows: Vec<Vec<c64>> = deriv_q
+            .iter()
+            .map(|row| foh.state_row(&(0..2 * base.n_modes()).map(|j| row.get(j).copied().unwrap_or(0.0)).collect::<Vec<f64>>()))
+            .collect();
         let hub = if sc.hub.is_fixed() {
             None
         } else {
