@@ -33,6 +33,15 @@ use super::ContactError;
 use crate::units::e1_to_iso8855;
 use faer::Mat;
 
+/// The step's forces in its Cartesian blocks: the general solve's, or the normal forces
+/// themselves where the contact is +y only.
+fn block_forces<'b>(general: &'b Option<General>, normal: &'b [f64]) -> &'b [f64] {
+    match general {
+        Some(g) => &g.fcart,
+        None => normal,
+    }
+}
+
 /// A moving hub's part of the stepper: the coupled tyre-and-hub state and its buffers.
 struct HubPlant<'a> {
     run: &'a HubRun,
@@ -203,11 +212,7 @@ impl<'a> Stepper<'a> {
         // needed before the moment on the displacements, which is about the moving axle).
         let mut hub_sample = None;
         if let Some(p) = self.hub.as_mut() {
-            let f: &[f64] = match &self.general {
-                Some(g) => &g.fcart,
-                None => &self.f,
-            };
-            p.u[..p.run.n_contact].copy_from_slice(f);
+            p.u[..p.run.n_contact].copy_from_slice(block_forces(&self.general, &self.f));
             p.run.rows.eval(&p.st, &p.u, &mut p.rows);
             hub_sample = Some(p.run.sample(t, &p.rows));
         }
@@ -227,11 +232,7 @@ impl<'a> Stepper<'a> {
                 br.wanted_rates(&self.f, &mut self.deriv_want);
             }
         }
-        // The forces in the step's Cartesian blocks (the normal forces themselves for +y only).
-        let f: &[f64] = match &self.general {
-            Some(g) => &g.fcart,
-            None => &self.f,
-        };
+        let f = block_forces(&self.general, &self.f);
         // Outputs at t_n, on the state z_n = y_n + β₁V⁻¹B F_n.
         let mut w = [0.0; 6];
         let total: f64 = self.f.iter().sum();
@@ -331,10 +332,7 @@ impl<'a> Stepper<'a> {
                 wheel = Some(sample);
             }
         }
-        let f: &[f64] = match &self.general {
-            Some(g) => &g.fcart,
-            None => &self.f,
-        };
+        let f = block_forces(&self.general, &self.f);
         let record = HubRecord {
             t_s: t,
             wrench,
