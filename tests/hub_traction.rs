@@ -23,6 +23,19 @@ fn mean(r: &[HubRecord], from: f64, f: impl Fn(&HubRecord) -> f64) -> f64 {
     t.iter().map(|x| f(x)).sum::<f64>() / t.len() as f64
 }
 
+/// The fixed hub's and the rim-held-still run's wrench components `comps` (index, name) agree
+/// to 1e-6 of each component's range over the run, and each moves by more than `min_range`.
+fn same_wrench(fixed: &[HubRecord], rest: &[HubRecord], comps: &[(usize, &str)], min_range: f64) {
+    assert_eq!(fixed.len(), rest.len());
+    for &(c, name) in comps {
+        let (lo, hi) = fixed.iter().map(|x| x.wrench[c]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let worst = fixed.iter().zip(rest).map(|(a, b)| (a.wrench[c] - b.wrench[c]).abs()).fold(0.0, f64::max);
+        eprintln!("{name}: fixed hub {lo:.3}..{hi:.3}, rim prescribed at rest differs by at most {worst:.3e}");
+        assert!(hi - lo > min_range, "{name} hardly moves ({lo}..{hi}): the test needs a response");
+        assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
+    }
+}
+
 #[test]
 fn a_rim_prescribed_at_rest_rolls_as_the_fixed_hub_with_road_normals_and_friction() {
     // The coupled system (tyre modes relative to the rim, the rim's acceleration an input) is a
@@ -34,14 +47,7 @@ fn a_rim_prescribed_at_rest_rolls_as_the_fixed_hub_with_road_normals_and_frictio
     let mut sets = common.to_vec();
     sets.push("hub={ kind = \"prescribed\", t_s = [0.0, 0.2], y_m = [0.0, 0.0], x_m = [0.0, 0.0] }");
     let rest = util::records(&sim(&sets));
-    assert_eq!(fixed.len(), rest.len());
-    for (c, name) in [(0usize, "Fx"), (2, "Fz"), (4, "My")] {
-        let (lo, hi) = fixed.iter().map(|x| x.wrench[c]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        let worst = fixed.iter().zip(&rest).map(|(a, b)| (a.wrench[c] - b.wrench[c]).abs()).fold(0.0, f64::max);
-        eprintln!("{name}: fixed hub {lo:.2}..{hi:.2}, rim prescribed at rest differs by at most {worst:.3e}");
-        assert!(hi - lo > 10.0, "{name} hardly moves over the bump ({lo}..{hi}): the test needs a response");
-        assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
-    }
+    same_wrench(&fixed, &rest, &[(0, "Fx"), (2, "Fz"), (4, "My")], 10.0);
     let slide = |r: &[HubRecord]| r.iter().map(|x| x.friction_power_w).fold(0.0, f64::max);
     assert!(slide(&fixed) > 0.0, "the tread never slid: the comparison does not reach the slip branch");
     assert!((slide(&fixed) - slide(&rest)).abs() < 1e-6 * slide(&fixed), "peak friction power {} vs {}", slide(&fixed), slide(&rest));
@@ -148,14 +154,7 @@ fn a_3d_tyre_on_a_rim_prescribed_at_rest_gives_the_fixed_hubs_wrench_over_a_half
     let mut sets = common.to_vec();
     sets.push("hub={ kind = \"prescribed\", t_s = [0.0, 0.4], y_m = [0.0, 0.0] }");
     let rest = util::records(&sim(&sets));
-    assert_eq!(fixed.len(), rest.len());
-    for (c, name) in [(0usize, "Fx"), (1, "Fy"), (2, "Fz"), (3, "Mx")] {
-        let (lo, hi) = fixed.iter().map(|x| x.wrench[c]).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        let worst = fixed.iter().zip(&rest).map(|(a, b)| (a.wrench[c] - b.wrench[c]).abs()).fold(0.0, f64::max);
-        eprintln!("3D {name}: fixed hub {lo:.3}..{hi:.3}, rim prescribed at rest differs by at most {worst:.3e}");
-        assert!(hi - lo > 1.0, "{name} hardly moves over the cleat ({lo}..{hi}): the test needs a response");
-        assert!(worst < 1e-6 * (hi - lo).max(hi.abs()), "{name}: prescribed-at-rest vs fixed hub differ by {worst:e} (range {lo}..{hi})");
-    }
+    same_wrench(&fixed, &rest, &[(0, "Fx"), (1, "Fy"), (2, "Fz"), (3, "Mx")], 1.0);
 }
 
 #[test]
