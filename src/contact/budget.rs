@@ -38,17 +38,17 @@ pub fn check(sim: &Simulation, npz: bool) -> Result<(), ContactError> {
     }
     let frames_part = record_bytes(0, 0, 0, frames, sim.base.n_modes() as u64, sim.base.n_dofs() as u64, npz);
     let advice = if frames_part > bytes / 2 { "lower output.frame_rate_hz, shorten duration_s" } else { "shorten duration_s or lower sample_rate_hz" };
-    Err(ContactError::Field {
-        path: sc.source.clone(),
-        field: "duration_s".into(),
-        message: format!(
+    Err(ContactError::field(
+        &sc.source,
+        "duration_s",
+        format!(
             "{} s at sample_rate_hz = {} Hz: the run's records would take {:.1} GB ({steps} steps × {points} contact points and {probes} probes, {frames} frames), more than the limit of {:.1} GB: {advice}",
             sc.duration_s,
             sc.sample_rate_hz,
             bytes as f64 / 1e9,
             MAX_RECORD_BYTES as f64 / 1e9
         ),
-    })
+    ))
 }
 
 #[cfg(test)]

@@ -150,7 +150,7 @@ pub fn prepare_hub(
     static_forces: &[f64],
     dt: f64,
 ) -> Result<HubRun, ContactError> {
-    let field = |f: &str, m: String| ContactError::Field { path: source.to_path_buf(), field: f.to_string(), message: m };
+    let field = |f: &str, m: String| ContactError::field(source, f, m);
     let part = Participation::of(base).map_err(|m| field("hub.kind", m))?;
     let mats = model.matrices(omega);
     let nc = points.len();

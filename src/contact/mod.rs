@@ -62,8 +62,6 @@ pub mod stepper;
 pub use law::PenaltyLaw;
 pub use points::ContactPoints;
 
-use std::path::PathBuf;
-
 /// What the contact stage is handed, loaded (by `crate::scenario::load_inputs`): the modal
 /// base and the road.
 #[derive(Debug, Clone)]
@@ -75,12 +73,10 @@ pub struct ContactInputs {
 /// Errors of the contact stage.
 #[derive(Debug, thiserror::Error)]
 pub enum ContactError {
-    #[error("{path}: {message}")]
-    Scenario { path: PathBuf, message: String },
-    #[error("{path}: field '{field}': {message}")]
-    Field { path: PathBuf, field: String, message: String },
-    #[error("{0}")]
-    Invalid(String),
+    /// A scenario's own errors (its file, a field, an invalid combination), met while the
+    /// contact stage reads it, keep their wording.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::params::ScenarioError),
     #[error("t = {t_s:.6} s (step {step}): the contact Newton solve did not converge in {iterations} iterations (worst residual {residual_n:.3e} N)")]
     NoConvergence { t_s: f64, step: usize, iterations: usize, residual_n: f64 },
     #[error("t = {t_s:.6} s (step {step}): non-finite {quantity}; the run stopped there")]
@@ -91,15 +87,15 @@ pub enum ContactError {
     Numerical(String),
 }
 
-/// A scenario's own errors, met while the contact stage reads it, keep their wording.
-impl From<crate::scenario::params::ScenarioError> for ContactError {
-    fn from(e: crate::scenario::params::ScenarioError) -> ContactError {
-        use crate::scenario::params::ScenarioError as S;
-        match e {
-            S::File { path, message } => ContactError::Scenario { path, message },
-            S::Field { path, field, message } => ContactError::Field { path, field, message },
-            S::Invalid(m) => ContactError::Invalid(m),
-        }
+impl ContactError {
+    /// A scenario field's error: `path: field 'field': message`.
+    pub fn field(path: &std::path::Path, field: &str, message: String) -> ContactError {
+        crate::scenario::params::ScenarioError::Field { path: path.to_path_buf(), field: field.into(), message }.into()
+    }
+
+    /// An invalid input that no single field names.
+    pub fn invalid(message: String) -> ContactError {
+        crate::scenario::params::ScenarioError::Invalid(message).into()
     }
 }
 

@@ -42,5 +42,5 @@ pub fn check_static(sim: &super::simulate::Simulation) -> Result<(), super::Cont
             format!("{}°: the static contact patch reaches the edge of the window ({c} of {t} points in contact): the window cuts the patch; widen contact.window_deg", sc.contact.window_deg),
         ),
     };
-    Err(super::ContactError::Field { path: sc.source.clone(), field: field.into(), message: what })
+    Err(super::ContactError::field(&sc.source, field, what))
 }

@@ -63,7 +63,7 @@ impl ContactPoints {
             sel.push((base.nodes[c.node][0], c.node, ny));
         }
         if sel.is_empty() {
-            return Err(ContactError::Invalid(format!(
+            return Err(ContactError::invalid(format!(
                 "no contact candidates of '{}' within ±{:.1}° of the bottom",
                 base.name,
                 half_width_rad.to_degrees()
@@ -80,7 +80,7 @@ impl ContactPoints {
     /// chosen nodes do not sit at the same angles as the others' (no rectangular patch).
     pub fn patch(base: &ModalBase, n_circ: usize, n_lat: usize) -> Result<ContactPoints, ContactError> {
         use std::f64::consts::PI;
-        let bad = |m: String| ContactError::Invalid(format!("contact patch {n_circ} × {n_lat} of '{}': {m}", base.name));
+        let bad = |m: String| ContactError::invalid(format!("contact patch {n_circ} × {n_lat} of '{}': {m}", base.name));
         if n_circ == 0 || n_lat == 0 {
             return Err(bad("both counts must be ≥ 1".into()));
         }
@@ -170,7 +170,7 @@ impl ContactPoints {
                 // A scalar radial displacement w along the outward normal e_r has u_y = w n_y.
                 (r, ny)
             } else {
-                return Err(ContactError::Invalid(format!(
+                return Err(ContactError::invalid(format!(
                     "contact node {node} of '{}' has no vertical or radial DOF",
                     base.name
                 )));

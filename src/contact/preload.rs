@@ -55,7 +55,7 @@ pub fn solve_static(
     let finite = (0..nc).all(|i| (0..nc).all(|j| hs[(i, j)].is_finite()));
     let diag_ok = (0..nc).all(|i| hs[(i, i)] > 0.0);
     if !finite || !diag_ok {
-        return Err(ContactError::Invalid(
+        return Err(ContactError::invalid(
             "the tyre has no static support (rigid-body modes, K(Ω) singular): use a model on a foundation (e.g. ring-fe-foundation)"
                 .into(),
         ));

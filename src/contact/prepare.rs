@@ -21,7 +21,7 @@ use crate::Error;
 use faer::c64;
 
 fn field(sc: &Scenario, name: &str, message: String) -> Error {
-    Error::Contact(ContactError::Field { path: sc.source.clone(), field: name.into(), message })
+    Error::Contact(ContactError::field(&sc.source, name, message))
 }
 
 /// Parse NODE:DIR into a row over the DOFs.

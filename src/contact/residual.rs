@@ -73,5 +73,5 @@ pub(super) fn residual_for(sc: &Scenario, base: &ModalBase, points: &ContactPoin
 }
 
 fn field(sc: &Scenario, name: &str, message: String) -> Error {
-    Error::Contact(ContactError::Field { path: sc.source.clone(), field: name.into(), message })
+    Error::Contact(ContactError::field(&sc.source, name, message))
 }
