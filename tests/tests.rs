@@ -18,6 +18,7 @@ mod spinning;
 mod hub_force;
 mod wheel;
 mod hub_traction;
+mod hub_green;
 mod road_formats;
 mod exchange;
 mod sweep;

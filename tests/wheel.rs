@@ -274,9 +274,6 @@ fn hub_errors_name_the_field_and_exit_2() {
         assert_eq!(c, 2, "{set}: exit {c}: {err}");
         assert!(err.contains(field) && err.lines().count() == 1, "{set}: {err}");
     }
-    let (c, _, err) = util::run(&["simulate", "--set", "hub.kind=\"quarter_car\"", "--set", "solver=\"green\"", "-o", "o"], dir.path());
-    assert_eq!(c, 2, "{err}");
-    assert!(err.contains("solver"), "{err}");
 }
 
 /// The measured roads at their full length (belgian_block.crg, 10 m) and the measured

@@ -202,6 +202,12 @@ impl CoupledFoh {
         CoupledState { flex, rigid }
     }
 
+    /// A state of all zeros: output rows evaluated on it give their instantaneous part alone.
+    pub fn zero_state(&self) -> CoupledState {
+        let n = self.flex.n_states();
+        CoupledState { flex: StepState { re: vec![0.0; n], im: vec![0.0; n] }, rigid: vec![[0.0; 2]; self.rigid.len()] }
+    }
+
     /// The outputs without the step's own input: `r = C x_pred`.
     pub fn response(&self, st: &CoupledState, r: &mut [f64]) {
         self.flex.response(&st.flex, r);

@@ -65,6 +65,12 @@ pub struct HubRun {
     /// the probes' displacements.
     pub derivative_rows: CoupledRows,
     pub probe_rows: CoupledRows,
+    /// The rim's motion [x, y, ẍ, ÿ] (e1, m and m/s²) as the Green's-function path takes it
+    /// ([`super::hub_green`]): the displacement where the contact response holds it (a quarter
+    /// car; zero for a prescribed rim, whose motion is in the road lookup), and the acceleration.
+    pub rim_motion: CoupledRows,
+    /// The instantaneous part of [`HubRun::rim_motion`] per unit contact input (4 × D·Nc).
+    pub rim_motion_jacobian: Mat<f64>,
     /// Contact inputs (D·Nc, the step's blocks) before the known inputs in u.
     pub n_contact: usize,
     pub state_space: StateSpace,
@@ -125,7 +131,7 @@ pub struct HubRows<'a> {
 
 /// The direction (e1 x, y) on the rim of a force in row r of the step's blocks: block 0 is
 /// +y, block 1 is x, block 2 (lateral) has no hub coordinate (the hub is rigid laterally).
-fn row_direction(r: usize, nc: usize) -> [f64; 2] {
+pub(super) fn row_direction(r: usize, nc: usize) -> [f64; 2] {
     match r / nc {
         0 => [0.0, 1.0],
         1 => [1.0, 0.0],
@@ -256,6 +262,39 @@ pub fn prepare_hub(
         q_rows[ROW_HUB + 6][n_q + is] = -cs;
     }
     let rows = foh.output_rows(&q_rows, &d_rows);
+    // The rim's motion as the Green's-function path needs it: its displacement where it is in
+    // the contact response (a quarter car's; a prescribed rim's is beside it, in the road
+    // lookup), then its acceleration (a quarter car's from the state's lower rows, a prescribed
+    // rim's the known input).
+    let mut rm_q = vec![vec![0.0; n_x]; 4];
+    let mut rm_d = vec![vec![0.0; n_in]; 4];
+    for ax in 0..2 {
+        if let Some(i) = acc_idx[ax] {
+            rm_q[ax][i] = 1.0;
+            for j in 0..n_x {
+                rm_q[2 + ax][j] = ss.a[(n_q + i, j)];
+            }
+            for j in 0..n_in {
+                rm_d[2 + ax][j] = ss.b[(n_q + i, j)];
+            }
+        }
+        if let Some(j) = known_acc[ax] {
+            rm_d[2 + ax][j] = 1.0;
+        }
+    }
+    let rim_motion = foh.output_rows(&rm_q, &rm_d);
+    let zero = foh.zero_state();
+    let mut unit = vec![0.0; n_in];
+    let mut col = [0.0; 4];
+    let mut rim_motion_jacobian = Mat::zeros(4, n_contact);
+    for j in 0..n_contact {
+        unit[j] = 1.0;
+        rim_motion.eval(&zero, &unit, &mut col);
+        unit[j] = 0.0;
+        for (r, v) in col.iter().enumerate() {
+            rim_motion_jacobian[(r, j)] = *v;
+        }
+    }
     // Rows over η only (the modes relative to the rim), as rows over the coupled state.
     let over_state = |r: &[Vec<f64>]| -> CoupledRows {
         let q: Vec<Vec<f64>> = r.iter().map(|row| (0..n_x).map(|j| if j < m { row[j] } else { 0.0 }).collect()).collect();
@@ -279,6 +318,8 @@ pub fn prepare_hub(
         rows,
         derivative_rows,
         probe_rows,
+        rim_motion,
+        rim_motion_jacobian,
         n_contact,
         state_space: ss,
     };

@@ -46,6 +46,7 @@ pub mod general;
 pub mod guards;
 pub mod history;
 pub mod hub;
+pub mod hub_green;
 pub mod law;
 pub mod newton;
 pub mod normal;

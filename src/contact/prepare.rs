@@ -285,8 +285,18 @@ impl Simulation {
                 nodes: (0..dirs).flat_map(|_| points.nodes.iter().copied()).collect(),
                 normals: (0..dirs).flat_map(|b| std::iter::repeat_n(dir[b], nc)).collect(),
             };
-            let gf = crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
-                .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
+            let gf = if sc.hub.is_fixed() {
+                crate::frequency::GreenFunctions::from_ifft(&model, &base, &patch, omega, dt, 1e-7)
+            } else {
+                // A moving hub: the tyre relative to its rim, with two more channels after the
+                // step's blocks, the inertial loads −Γ_x, −Γ_y of the rim's accelerations
+                // (contact/hub_green.rs).
+                let part = crate::wheel::Participation::of(&base).map_err(|m| field(&sc, "hub.kind", m))?;
+                let (nk, m) = (c_all.nrows(), base.n_modes());
+                let rows = faer::Mat::from_fn(nk + 2, m, |i, k| if i < nk { c_all[(i, k)] } else { -part.gamma[i - nk][k] });
+                crate::frequency::GreenFunctions::from_ifft_rows(&model, rows, omega, dt, 1e-7, &Default::default())
+            }
+            .map_err(|e| ContactError::Numerical(format!("Green's functions: {e}")))?;
             // Static remainder: u_static = H_s F_s = h₀ F_s + rest, with H_s the same static
             // compliance as the modal path's, so both paths start from one equilibrium (G_res F
             // is instantaneous and enters through the step's compliance h₀ + G_res).

@@ -19,7 +19,9 @@
 //!
 //! A moving hub (`[hub]` prescribed or quarter car) replaces the modal state by the coupled
 //! tyre-and-hub state ([`super::hub::HubRun`]): its response (with the known inputs' part) is
-//! `r`, its rows give the outputs, and the contact solve is the same.
+//! `r`, its rows give the outputs, and the contact solve is the same. On the Green path a
+//! moving hub's `r` is the rim-fixed tyre's history plus the rim's motion
+//! ([`super::hub_green`]).
 
 use super::coupled_foh::CoupledState;
 use super::foh::StepState;
@@ -27,6 +29,7 @@ use super::general::General;
 use super::hub::{contact_h0, HubRun, ROW_MOMENTUM, ROW_WRENCH};
 use super::guards;
 use super::history::{history_for, History};
+use super::hub_green::HubGreen;
 use super::newton::Newton;
 use super::simulate::{HubRecord, Simulation, WheelSample};
 use super::ContactError;
@@ -73,6 +76,8 @@ pub struct Stepper<'a> {
     newton: Newton,
     /// Green path: the history of ΔF = F − F_s.
     history: Option<Box<dyn History + Send>>,
+    /// Green path on a moving hub: the rim's motion beside the tyre's Green's functions.
+    hub_green: Option<HubGreen>,
     df: Vec<f64>,
     /// The step's instantaneous compliance (h₀, + G_res with residual flexibility).
     h0: Mat<f64>,
@@ -108,7 +113,8 @@ impl<'a> Stepper<'a> {
             state: Vec::new(),
         });
         let mut h0 = match (&sim.green, &hub) {
-            (Some((g, _)), _) => g.h0(),
+            (Some((g, _)), Some(p)) => HubGreen::compliance(p.run, g, nc),
+            (Some((g, _)), None) => g.h0(),
             (None, Some(p)) => contact_h0(&p.run.foh, p.run.n_contact),
             (None, None) => sim.foh.h0.clone(),
         };
@@ -127,7 +133,11 @@ impl<'a> Stepper<'a> {
             f: sim.statics.forces_n.clone(),
             newton: Newton::new(nc, sc.contact.newton_tol_n, sc.contact.newton_max_iter),
             history: sim.green.as_ref().map(|(g, _)| history_for(g)),
-            df: vec![0.0; sim.dirs * nc],
+            hub_green: match (&sim.green, &sim.hub) {
+                (Some((g, _)), Some(run)) => Some(HubGreen::new(run, g, nc)),
+                _ => None,
+            },
+            df: vec![0.0; sim.green.as_ref().map_or(sim.dirs * nc, |(g, _)| g.n_points)],
             h0,
             rim: [0.0; 6],
             mom: [0.0; 3],
@@ -150,11 +160,24 @@ impl<'a> Stepper<'a> {
         let sim = self.sim;
         let nc = sim.points.len();
         let t = n as f64 * sim.dt_s;
-        if let (Some(h), Some((_, rest))) = (self.history.as_mut(), &sim.green) {
-            // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
-            h.response(&mut self.r);
-            for (ri, si) in self.r.iter_mut().zip(rest) {
-                *ri += si;
+        let mut green_rim_y = None;
+        if let (Some(h), Some((g, rest))) = (self.history.as_mut(), &sim.green) {
+            match (self.hub.as_mut(), self.hub_green.as_mut()) {
+                (Some(p), Some(hg)) => {
+                    // The tyre relative to its rim by its Green's functions, the rim's motion
+                    // from the coupled state (contact/hub_green.rs).
+                    h.response(hg.ext_mut());
+                    let nk = p.run.n_contact;
+                    p.run.known_at(t, &mut p.u[nk..]);
+                    green_rim_y = Some(hg.response(p.run, &p.st, &p.u, g, rest, &mut self.r));
+                }
+                _ => {
+                    // r_n = Σ_{j=1}^{L−1} h_j (F_{n−j} − F_s) + (H_s − h₀) F_s.
+                    h.response(&mut self.r);
+                    for (ri, si) in self.r.iter_mut().zip(rest) {
+                        *ri += si;
+                    }
+                }
             }
         } else if let Some(p) = self.hub.as_mut() {
             // The coupled response, with the known inputs' (gravity, a prescribed rim
@@ -176,7 +199,11 @@ impl<'a> Stepper<'a> {
         // the tyre's deformation. A prescribed rim's motion is not in the response but beside it.
         let (rim_y, prescribed) = match &self.hub {
             Some(p) => {
-                let rim = if p.out.len() > p.run.n_contact { p.out[p.run.n_contact] } else { 0.0 };
+                let rim = match green_rim_y {
+                    Some(y) => y,
+                    None if p.out.len() > p.run.n_contact => p.out[p.run.n_contact],
+                    None => 0.0,
+                };
                 let (px, py) = p.run.prescribed_at(t);
                 (rim, [px, py])
             }
@@ -286,6 +313,9 @@ impl<'a> Stepper<'a> {
         if let Some(h) = self.history.as_mut() {
             for i in 0..f.len() {
                 self.df[i] = f[i] - sim.forces_static_cart[i];
+            }
+            if let (Some(p), Some(hg)) = (self.hub.as_ref(), self.hub_green.as_mut()) {
+                hg.push_acceleration(p.run, &p.st, &p.u, &mut self.df);
             }
             h.push(&self.df);
         }

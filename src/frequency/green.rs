@@ -239,6 +239,22 @@ impl GreenFunctions {
         tol: f64,
         opts: &IfftOptions,
     ) -> Result<GreenFunctions, FrequencyError> {
+        let rows = patch.rows(base)?;
+        Self::from_ifft_rows(model, rows, omega_spin, dt, tol, opts)
+    }
+
+    /// [`GreenFunctions::from_ifft_with`] for channels given by their modal rows (n × m): channel
+    /// b's input is the modal force `rows[b]ᵀ` per unit, channel a's output is `rows[a] · η`.
+    /// A patch's rows are its points' mode-shape rows along their normals; other channels
+    /// (e.g. the inertial load `−Γ` of a rim acceleration) enter the same way.
+    pub fn from_ifft_rows(
+        model: &RotatingModel,
+        rows: Mat<f64>,
+        omega_spin: f64,
+        dt: f64,
+        tol: f64,
+        opts: &IfftOptions,
+    ) -> Result<GreenFunctions, FrequencyError> {
         check_dt(dt)?;
         if !(tol.is_finite() && tol > 0.0 && tol < 1.0) {
             return Err(FrequencyError::Invalid(format!("decay tolerance {tol} must lie in (0, 1)")));
@@ -246,7 +262,6 @@ impl GreenFunctions {
         if !(1..=64).contains(&opts.oversample) {
             return Err(FrequencyError::Invalid(format!("oversampling factor {} must lie in 1..=64", opts.oversample)));
         }
-        let rows = patch.rows(base)?;
         let nc = rows.nrows();
         let lambda = model.eigenvalues(omega_spin)?;
         let sigma = lambda.iter().map(|l| -l.re).fold(f64::INFINITY, f64::min);

@@ -574,12 +574,6 @@ impl Scenario {
             }
             crate::wheel::HubSpec::Fixed => {}
         }
-        if !self.hub.is_fixed() && self.solver == SolverPath::Green {
-            return Err(self.field(
-                "solver",
-                format!("the Green's-function path needs a fixed hub (hub.kind = \"{}\"): use solver = \"modal\"", self.hub.kind()),
-            ));
-        }
         if let Some(d) = &self.damping {
             d.check().map_err(|(field, message)| self.field(&format!("damping.{field}"), message))?;
         }
