@@ -7,7 +7,6 @@
 use rolltyre::contact::simulate::{HubRecord, Simulation};
 
 const BUMP: &str = "road={ spacing_m = 0.001, lead_in_m = 2.5, section = [{ kind = \"cosine_bump\", height_m = 0.002, length_m = 0.1 }, { kind = \"flat\", length_m = 10.0 }] }";
-const FREE_ROLLING: &str = "wheel.spin_rad_per_s=-27.4617";
 
 /// The bound on RMS(modal − green) / RMS(fluctuation). What separates the paths is the rim
 /// acceleration's linear interpolation between samples in the Green path: measured 5e-8 …
@@ -62,13 +61,14 @@ fn on_a_quarter_car_the_green_path_equals_the_modal_path_over_a_bump() {
 }
 
 #[test]
-fn on_a_quarter_car_with_friction_and_road_normals_the_green_path_equals_the_modal_path() {
+fn on_a_quarter_car_with_friction_road_normals_and_a_free_wheel_the_green_path_equals_the_modal_path() {
     // The Cartesian blocks: the fore–aft bushing takes Fx's swing over the bump, the tread
-    // slides at its crest.
-    let (_, modal, green) = runs(&["speed_kmh=30", BUMP, "road_start_m=2.3", "duration_s=0.12", "contact.friction.mu=1.0", "contact.normal=\"road\"", FREE_ROLLING, "hub.kind=\"quarter_car\""]);
+    // slides at its crest, and the free wheel's spin follows the tyre's moment.
+    let (_, modal, green) = runs(&["speed_kmh=30", BUMP, "road_start_m=2.3", "duration_s=0.12", "contact.friction.mu=1.0", "contact.normal=\"road\"", "wheel.spin=\"free\"", "hub.kind=\"quarter_car\""]);
     agree("Fx", &modal, &green, |r| r.wrench[0], REL, 5.0);
     agree("Fz", &modal, &green, |r| r.wrench[2], REL, 10.0);
     agree("hub x", &modal, &green, |r| r.hub.unwrap().x_m, REL, 1e-6);
+    agree("wheel speed", &modal, &green, |r| r.wheel.unwrap().speed_rad_per_s, REL, 1e-3);
 }
 
 #[test]
