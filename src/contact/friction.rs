@@ -130,11 +130,28 @@ struct BrushScratch {
     idx: Vec<usize>,
     rhs: Vec<f64>,
     lu: SmallLu,
+    /// What `lu` holds the factors of: valid while the compliances `T` are the same
+    /// ([`Brush::compliances_changed`]), for these unknowns `idx` and these stick rows (a slip
+    /// row is an identity row whatever its direction, which only enters the right-hand side).
+    factored: bool,
+    key_idx: Vec<usize>,
+    key_stick: Vec<bool>,
+    stick: Vec<bool>,
 }
 
 impl BrushScratch {
     fn new(n: usize) -> BrushScratch {
-        BrushScratch { b: vec![0.0; n], active: Vec::with_capacity(n), idx: Vec::with_capacity(n), rhs: Vec::with_capacity(n), lu: SmallLu::with_capacity(n) }
+        BrushScratch {
+            b: vec![0.0; n],
+            active: Vec::with_capacity(n),
+            idx: Vec::with_capacity(n),
+            rhs: Vec::with_capacity(n),
+            lu: SmallLu::with_capacity(n),
+            factored: false,
+            key_idx: Vec::with_capacity(n),
+            key_stick: Vec::with_capacity(n),
+            stick: Vec::with_capacity(n),
+        }
     }
 }
 
@@ -256,6 +273,12 @@ pub struct BrushStats {
 impl Brush {
     /// A free wheel: this step's rigid term and upstream locations for the spin Ω, both exact
     /// (in place, no allocation: the lines' sorted members are kept).
+    /// The tangential compliances `T` handed to [`Brush::solve`] were rebuilt: the stick
+    /// system's factors are stale.
+    pub fn compliances_changed(&mut self) {
+        self.scratch.factored = false;
+    }
+
     pub fn set_spin(&mut self, omega: f64) {
         let kin = &mut self.kin;
         if omega == kin.omega_upstream {
@@ -331,7 +354,7 @@ impl Brush {
     pub fn solve(&mut self, fn_: &[f64], t: &[[[f64; 3]; 2]], tt: &[f64], bn: &[f64], ft: &mut [f64], max_iter: usize) -> BrushStats {
         let (nc, nt) = (self.nc, self.nt);
         let n = nc * nt;
-        let BrushScratch { b, active, idx, rhs, lu } = &mut self.scratch;
+        let BrushScratch { b, active, idx, rhs, lu, factored, key_idx, key_stick, stick } = &mut self.scratch;
         // Trial offsets b = t·base + bn.
         for c in 0..nt {
             for i in 0..nc {
@@ -356,30 +379,45 @@ impl Brush {
         let mut it = 0;
         loop {
             it += 1;
-            // The linear system over the active unknowns.
-            let a = lu.matrix_mut(na);
+            // The linear system over the active unknowns: its matrix depends on the unknowns and
+            // on which of them stick, so the factors of the last one serve while those are the
+            // same (the outer iterations of a step, and steps whose compliances did not change).
             rhs.clear();
             rhs.resize(na, 0.0);
+            stick.clear();
             for (p, &row) in idx.iter().enumerate() {
                 let i = row % nc;
                 let c = row / nc;
                 match self.state[i] {
                     State::Stick => {
-                        let k = self.k[i];
-                        for (q, &col) in idx.iter().enumerate() {
-                            a[p * na + q] = k * tt[row * n + col];
-                        }
-                        a[p * na + p] += 1.0;
-                        rhs[p] = -k * b[row];
+                        rhs[p] = -self.k[i] * b[row];
+                        stick.push(true);
                     }
                     State::Slip(d) => {
-                        a[p * na + p] = 1.0;
                         rhs[p] = self.mu * fn_[i] * d[c];
+                        stick.push(false);
                     }
                 }
             }
             if na > 0 {
-                lu.factor();
+                if !(*factored && key_idx == idx && key_stick == stick) {
+                    let a = lu.matrix_mut(na);
+                    for (p, &row) in idx.iter().enumerate() {
+                        if stick[p] {
+                            let k = self.k[row % nc];
+                            for (q, &col) in idx.iter().enumerate() {
+                                a[p * na + q] = k * tt[row * n + col];
+                            }
+                            a[p * na + p] += 1.0;
+                        } else {
+                            a[p * na + p] = 1.0;
+                        }
+                    }
+                    lu.factor();
+                    key_idx.clone_from(idx);
+                    key_stick.clone_from(stick);
+                    *factored = true;
+                }
                 lu.solve_in_place(rhs);
             }
             for (p, &row) in idx.iter().enumerate() {

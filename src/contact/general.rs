@@ -199,6 +199,9 @@ impl General {
                 }
             }
             newton.clear_cache();
+            if let Some(br) = self.brush.as_mut() {
+                br.compliances_changed();
+            }
         }
         if let Some(br) = self.brush.as_mut() {
             br.predict(&self.rb);
