@@ -319,3 +319,30 @@ fn measured_roads_on_the_quarter_car_keep_the_mean_load() {
         assert!(h.sprung_acc_rms_m_per_s2 > 0.0 && h.sprung_acc_rms_m_per_s2.is_finite());
     }
 }
+
+/// A quarter car over seconds of class C road draws the ride PSD, and the Wk-weighted PSD's
+/// area is the summary's Wk-weighted RMS (Welch's segments against the whole record's FFT).
+#[test]
+fn a_long_quarter_car_run_plots_the_sprung_acceleration_psd_whose_weighted_area_is_the_wk_rms() {
+    let dir = TempDir::new("wheel-ride");
+    let fs = 10_000.0;
+    let dur = rolltyre::output::ride::ride_min_duration_s(fs);
+    let road = "road={ spacing_m = 0.005, lead_in_m = 1.0, section = [{ kind = \"iso8608\", class = \"C\", length_m = 40.0, seed = 3 }] }";
+    let (d, r) = (format!("duration_s={dur}"), format!("sample_rate_hz={fs}"));
+    let (c, out, err) = util::run(&["simulate", "--set", &d, "--set", &r, "--set", "speed_kmh=30", "--set", road, "--set", "hub.kind=\"quarter_car\"", "-o", "o"], dir.path());
+    assert_eq!(c, 0, "{err}");
+    assert!(dir.join("o").join(rolltyre::output::ride::RIDE_PLOT).exists(), "no ride plot:\n{out}");
+    assert!(out.contains("quarter car: sprung-mass acceleration RMS") && out.contains(rolltyre::output::ride::RIDE_PLOT), "{out}");
+    // The same run through the library: the PSD behind the plot.
+    let sets = [d.as_str(), r.as_str(), "speed_kmh=30", road, "hub.kind=\"quarter_car\""];
+    let s = sim(&sets);
+    let out = run(&s);
+    let p = rolltyre::output::ride::ride_psd(&out.records, fs).expect("a ride PSD");
+    let area: f64 = p.frequency_hz.iter().zip(&p.density).map(|(f, d)| d * rolltyre::output::comfort::wk_gain(*f).powi(2)).sum::<f64>() * p.resolution_hz;
+    let acc: Vec<f64> = out.records.iter().map(|x| x.hub.unwrap().sprung_acc_m_per_s2).collect();
+    let direct = rolltyre::output::comfort::wk_weighted_rms(&acc, fs);
+    eprintln!("Wk-weighted RMS: from the Welch PSD {:.5} m/s², from the whole record {direct:.5} m/s² ({} × {} samples)", area.sqrt(), p.segments, p.segment_len);
+    // Welch's three Hann-weighted segments see the record's middle more than its ends, the whole
+    // record's FFT all of it alike: measured 0.7 % apart here.
+    assert!((area.sqrt() - direct).abs() < 0.05 * direct, "Welch {} vs direct {direct}", area.sqrt());
+}

@@ -157,7 +157,13 @@ pub fn run(a: SimulateArgs) -> Result<(), Error> {
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&summary).unwrap());
     } else {
-        print_summary(&summary, &a.output);
+        let fs = sim.scenario.sample_rate_hz;
+        let ride_note = match (sim.scenario.output.plots, crate::output::ride::ride_segment_len(out.records.len(), fs)) {
+            (false, _) => String::new(),
+            (true, Some(_)) => format!("; PSD in {}", crate::output::ride::RIDE_PLOT),
+            (true, None) => format!("; a PSD plot needs a run of {:.2} s or more", crate::output::ride::ride_min_duration_s(fs)),
+        };
+        print_summary(&summary, &a.output, &ride_note);
     }
     if let Some(e) = failure {
         // Everything before the failing step is written and says so (summary, MCAP metadata).
@@ -184,6 +190,9 @@ pub(super) fn planned_outputs(sc: &Scenario, dir: &Path, npz: bool) -> Vec<PathB
     }
     if sc.output.plots {
         names.extend(crate::output::hub::PLOT_FILES);
+        if matches!(sc.hub, crate::wheel::HubSpec::QuarterCar(_)) {
+            names.push(crate::output::ride::RIDE_PLOT);
+        }
     }
     names.extend(sc.exchange_formats().into_iter().map(|f| f.file_name()));
     names.into_iter().map(|n| dir.join(n)).collect()
@@ -208,12 +217,15 @@ pub(super) fn write_outputs(run: &RunResult, s: &Summary, dir: &Path, npz: bool)
     }
     if sc.output.plots {
         let angle = crate::output::hub::nominal_wheel_angle_rad(&out.records, run.omega_rad_per_s);
-        plot_hub(dir, &out.records, sc.sample_rate_hz, &angle, &format!("{} at {} km/h", run.base.name, sc.speed_kmh))?;
+        let title = format!("{} at {} km/h", run.base.name, sc.speed_kmh);
+        plot_hub(dir, &out.records, sc.sample_rate_hz, &angle, &title)?;
+        crate::output::ride::plot_ride(dir, &out.records, sc.sample_rate_hz, &title)?;
     }
     Ok(())
 }
 
-fn print_summary(s: &Summary, dir: &Path) {
+/// `ride_note`: what became of the ride plot (a quarter car's), appended to its line.
+fn print_summary(s: &Summary, dir: &Path, ride_note: &str) {
     outln!("{} at {} km/h (Ω = {:.3} rad/s), {} solver, {} formulation", s.tyre, s.speed_kmh, s.spin_rad_per_s, s.solver, s.formulation);
     outln!(
         "static: load {:.2} N, hub height {:.6} m, {} of {} points in contact",
@@ -238,6 +250,17 @@ fn print_summary(s: &Summary, dir: &Path) {
         outln!(
             "wheel ({} spin), second half: Ω {:.4} rad/s, slip {:.5}, effective rolling radius {re} (model {:.5} m), mean Fx {:.2} N, drive torque {:.2} N·m, friction power {:.3} W",
             w.spin, w.mean_speed_rad_per_s, w.mean_slip_ratio, w.model_rolling_radius_m, w.mean_fx_n, w.mean_drive_torque_nm, w.mean_friction_power_w
+        );
+    }
+    if let Some(h) = s.hub.as_ref().filter(|h| h.kind == "quarter_car") {
+        outln!(
+            "quarter car: sprung-mass acceleration RMS {:.4} m/s² (ISO 2631-1 Wk {:.4} m/s²{ride_note}), hub travel {:.2} … {:.2} mm, suspension force {:.1} N mean, mean Fz / static load {:.4}",
+            h.sprung_acc_rms_m_per_s2,
+            h.sprung_acc_rms_wk_m_per_s2,
+            1e3 * h.hub_y_m.min,
+            1e3 * h.hub_y_m.max,
+            h.suspension_force_n.mean,
+            h.mean_fz_over_static
         );
     }
     if let Some(v) = s.critical_speed_kmh {

@@ -13,6 +13,7 @@ pub mod mcap;
 pub mod nvh_plots;
 pub mod plot;
 pub mod response;
+pub mod ride;
 pub mod spectrum;
 mod table;
 

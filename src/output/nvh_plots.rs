@@ -87,12 +87,17 @@ fn y_range_db(values: impl Iterator<Item = f64>, span_db: f64) -> (f64, f64) {
 
 /// PSD lines (`series`: x in Hz, y in dB re 1 N²/Hz) on a log-frequency axis.
 pub fn psd_plot(path: &Path, title: &str, x_range: (f64, f64), series: &[Series]) -> Result<(), OutputError> {
-    let y = y_range_db(series.iter().flat_map(|s| s.points.iter().filter(|p| p.0 >= x_range.0).map(|p| p.1)), 100.0);
+    psd_plot_in(path, title, "PSD (dB re 1 N²/Hz)", x_range, series)
+}
+
+/// [`psd_plot`] with the y axis's label (its unit) given.
+pub fn psd_plot_in(path: &Path, title: &str, y_label: &str, x_range: (f64, f64), series: &[Series]) -> Result<(), OutputError> {
+    let y = y_range_db(series.iter().flat_map(|s| s.points.iter().filter(|p| p.0 >= x_range.0 && p.0 <= x_range.1).map(|p| p.1)), 100.0);
     render(
         path,
         (1000, 700),
-        |r| log_freq_chart(r, title, "PSD (dB re 1 N²/Hz)", x_range, y, series, &[]),
-        |r| log_freq_chart(r, title, "PSD (dB re 1 N²/Hz)", x_range, y, series, &[]),
+        |r| log_freq_chart(r, title, y_label, x_range, y, series, &[]),
+        |r| log_freq_chart(r, title, y_label, x_range, y, series, &[]),
     )
 }
 
