@@ -375,7 +375,9 @@ fn green_and_modal_paths_agree_over_a_cosine_bump() {
     let fluct = rms(&mut modal.iter().map(|r| r.wrench[2] - fz0));
     let diff = rms(&mut modal.iter().zip(&green).map(|(a, b)| a.wrench[2] - b.wrench[2]));
     assert!(fluct > 1.0, "the bump should excite the hub: RMS fluctuation {fluct} N");
-    assert!(diff < 0.01 * fluct, "RMS(Fz modal − Fz green) = {diff:.4} N vs RMS fluctuation {fluct:.3} N");
+    // Both paths are exact for forces linear between samples; what separates them is the
+    // Green's functions' decay tolerance (1e-7): measured 7e-9 of the fluctuation.
+    assert!(diff < 1e-5 * fluct, "RMS(Fz modal − Fz green) = {diff:.4e} N vs RMS fluctuation {fluct:.3} N");
     eprintln!("green vs modal: RMS difference {diff:.3e} N of {fluct:.3} N fluctuation");
 }
 

@@ -149,7 +149,9 @@ fn green_and_modal_paths_agree_over_a_bump_with_friction_and_road_normals() {
         let diff = (modal.iter().zip(&green).map(|(a, b)| (a.wrench[k] - b.wrench[k]).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
         eprintln!("green vs modal with friction, {name}: RMS difference {diff:.3e} N of {fluct:.3} N fluctuation");
         assert!(fluct > 0.5, "{name}: the bump should excite the hub: RMS fluctuation {fluct} N");
-        assert!(diff < 0.01 * fluct, "{name}: RMS(modal − green) = {diff:.4} N vs RMS fluctuation {fluct:.3} N");
+        // Measured 3e-8 (Fx) and 2.7e-6 (Fz) of the fluctuation: the Green's functions' decay
+        // tolerance, passed through the stick/slip iteration's own tolerance.
+        assert!(diff < 1e-5 * fluct, "{name}: RMS(modal − green) = {diff:.4e} N vs RMS fluctuation {fluct:.3} N");
     }
 }
 

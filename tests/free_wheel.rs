@@ -168,7 +168,8 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
         let diff = (modal.iter().zip(&green).map(|(a, b)| (f(a) - f(b)).powi(2)).sum::<f64>() / x.len() as f64).sqrt();
         eprintln!("green vs modal, free wheel, {name}: RMS difference {diff:.3e} of {fluct:.4e} fluctuation");
         assert!(fluct > 0.0, "{name}: no fluctuation");
-        assert!(diff < 0.01 * fluct, "{name}: RMS(modal − green) = {diff:.4e} vs RMS fluctuation {fluct:.4e}");
+        // Measured 1.2e-7, 4e-7 and 1.2e-7 of the fluctuation (Fx, Fz, wheel speed).
+        assert!(diff < 1e-5 * fluct, "{name}: RMS(modal − green) = {diff:.4e} vs RMS fluctuation {fluct:.4e}");
     }
 }
 
