@@ -160,6 +160,11 @@ impl<'a> Stepper<'a> {
         let sim = self.sim;
         let nc = sim.points.len();
         let t = n as f64 * sim.dt_s;
+        // A moving hub's known inputs at t_n (gravity, a prescribed rim acceleration).
+        if let Some(p) = self.hub.as_mut() {
+            let nk = p.run.n_contact;
+            p.run.known_at(t, &mut p.u[nk..]);
+        }
         let mut green_rim_y = None;
         if let (Some(h), Some((g, rest))) = (self.history.as_mut(), &sim.green) {
             match (self.hub.as_mut(), self.hub_green.as_mut()) {
@@ -167,8 +172,6 @@ impl<'a> Stepper<'a> {
                     // The tyre relative to its rim by its Green's functions, the rim's motion
                     // from the coupled state (contact/hub_green.rs).
                     h.response(hg.ext_mut());
-                    let nk = p.run.n_contact;
-                    p.run.known_at(t, &mut p.u[nk..]);
                     green_rim_y = Some(hg.response(p.run, &p.st, &p.u, g, rest, &mut self.r));
                 }
                 _ => {
@@ -184,7 +187,6 @@ impl<'a> Stepper<'a> {
             // acceleration) instantaneous part.
             let foh = &p.run.foh;
             let nk = p.run.n_contact;
-            p.run.known_at(t, &mut p.u[nk..]);
             foh.response(&p.st, &mut p.out);
             for i in 0..foh.n_out {
                 for j in nk..foh.n_in {
