@@ -3,8 +3,9 @@
 //! (`|W_k(f)|² S(f)`, [`super::comfort::wk_gain`]), in dB re 1 (m/s²)²/Hz.
 //!
 //! The body mode (about 1 Hz) needs segments of seconds: the segment is the longest power of
-//! two within half the record, and at most 8 s; a run shorter than 2 s of body motion gets no
-//! plot (the summary still reports the RMS values).
+//! two within half the record, at most 8 s and at least one second (Δf ≤ 1 Hz), so a run
+//! shorter than two such segments (3.3 s at 20 kHz) gets no plot; the summary still reports
+//! the RMS values.
 
 use super::nvh_plots::psd_plot_in;
 use super::plot::Series;
@@ -20,8 +21,14 @@ pub const RIDE_PLOT: &str = "ride_acceleration.png";
 /// ISO 2631-1's frequency range for the Wk weighting, Hz.
 const BAND_HZ: (f64, f64) = (0.5, 80.0);
 
+/// The shortest segment, samples: the power of two that lasts at least a second (Δf above
+/// 1 Hz would smear the body mode).
+fn shortest_segment(fs: f64) -> usize {
+    (fs.ceil().max(1.0) as usize).next_power_of_two()
+}
+
 /// The Welch segment for `n` samples at `fs`: a power of two within n/2 and at most 8 s, or
-/// `None` when that is shorter than one second (Δf above 1 Hz would smear the body mode).
+/// `None` when that is shorter than [`shortest_segment`].
 pub fn ride_segment_len(n: usize, fs: f64) -> Option<usize> {
     if n < 4 {
         return None;
@@ -31,13 +38,12 @@ pub fn ride_segment_len(n: usize, fs: f64) -> Option<usize> {
     while 2 * l <= n / 2 && 2 * l <= cap {
         l *= 2;
     }
-    (l as f64 >= fs).then_some(l)
+    (l >= shortest_segment(fs)).then_some(l)
 }
 
-/// The shortest run, s, at sample rate `fs` that [`plot_ride`] draws.
+/// The shortest run, s, at sample rate `fs` that [`plot_ride`] draws: two shortest segments.
 pub fn ride_min_duration_s(fs: f64) -> f64 {
-    let l = (fs.ceil().max(1.0) as usize).next_power_of_two();
-    (2 * l) as f64 / fs
+    (2 * shortest_segment(fs)) as f64 / fs
 }
 
 /// The Welch PSD of the sprung mass's acceleration, (m/s²)²/Hz, with [`ride_segment_len`];
@@ -50,10 +56,10 @@ pub fn ride_psd(records: &[HubRecord], fs: f64) -> Option<Psd> {
     welch_psd(&acc, fs, ride_segment_len(acc.len(), fs)?)
 }
 
-/// Draw [`RIDE_PLOT`] for a run with a sprung mass; returns whether it was drawn.
-pub fn plot_ride(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<bool, OutputError> {
+/// Draw [`RIDE_PLOT`] for a run with a sprung mass that [`ride_psd`] can take.
+pub fn plot_ride(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
     let Some(p) = ride_psd(records, fs) else {
-        return Ok(false);
+        return Ok(());
     };
     let lo = BAND_HZ.0.max(p.resolution_hz);
     let hi = BAND_HZ.1.min(0.5 * fs);
@@ -76,8 +82,7 @@ pub fn plot_ride(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Res
             Series { label: "vertical acceleration".into(), color: RGBColor(30, 70, 200), points: raw, line: true },
             Series { label: "ISO 2631-1 Wk weighted".into(), color: RGBColor(200, 30, 30), points: weighted, line: true },
         ],
-    )?;
-    Ok(true)
+    )
 }
 
 #[cfg(test)]
