@@ -28,7 +28,7 @@ fn shortest_segment(fs: f64) -> usize {
 }
 
 /// The Welch segment for `n` samples at `fs`: a power of two within n/2 and at most 8 s, or
-/// `None` when that is shorter than [`shortest_segment`].
+/// `None` when that is shorter than a second.
 pub fn ride_segment_len(n: usize, fs: f64) -> Option<usize> {
     if n < 4 {
         return None;
