@@ -306,8 +306,10 @@ fn steady_for(kappa: f64, drift_of_fz: f64, duration_s: f64) -> Steady {
 /// changing within ±δκ), and the steady state: the two runs of the difference are steady to
 /// 5e-4 Fz (1.8 N), which bounds the slope's error by 2 × 1.8 N / 2δκ = 1.7 % of it. The
 /// tolerance, 5 %, leaves room for a point switching between stick and slip within ±δκ.
-/// Measured (ring, 3.5 kN, 2026-12-17): κ0 = −1.117 %, 7 of 18 points sliding in both runs,
-/// slope 2.727e5 N against 2.664e5 / 2.660e5 N (+2.4 %); the rigid-carcass brush gives 1.52e6 N,
+/// Measured (ring, 3.5 kN, 10 kHz, midpoint brush, 2026-12-21): κ0 = −1.133 %, 7 of 18 points
+/// sliding in both runs, slope 2.567e5 N against 2.665e5 / 2.661e5 N (−3.6 %); at 20 and 40 kHz
+/// 2.575e5 and 2.576e5 N (the end-of-step brush: 2.727e5, 2.655e5, 2.616e5 N, first order
+/// towards the same 2.58e5 N); the rigid-carcass brush gives 1.52e6 N,
 /// the compliant carcass with full stick 3.81e5 N: the carcass and the sliding, not the tread,
 /// set this tyre's slope. One point more sliding lowers the estimate by about 15 %, which is why
 /// the sets are taken from the runs of the difference, not from a third run.

@@ -176,7 +176,13 @@ fn green_and_modal_paths_agree_with_friction_and_a_free_wheel() {
 /// Steady free rolling (level road, no torque): a first run finds the spin the wheel settles
 /// at, a second starts there (with surface frames at 100 Hz for the energy checks).
 fn steady_free_rolling() -> (Simulation, rolltyre::contact::simulate::RunOutput) {
-    let mut sets = COMMON.to_vec();
+    steady_free_rolling_with(&COMMON)
+}
+
+/// Free rolling with the settings `base`: a first run finds the steady spin, a second starts
+/// from it (frames at 100 Hz).
+fn steady_free_rolling_with(base: &[&str]) -> (Simulation, rolltyre::contact::simulate::RunOutput) {
+    let mut sets = base.to_vec();
     sets.extend(["wheel.spin=\"free\"", "wheel.inertia_kg_m2=1.0"]);
     let first = util::records(&sim(&sets));
     let omega1 = last_mean(&first, STEADY, |x| x.wheel.unwrap().speed_rad_per_s);
@@ -275,27 +281,34 @@ fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping(
     assert!((p_conv - p_damp - p_turn).abs() < 1e-4 * p_damp, "Ω ΣF·∂u/∂θ {p_conv} W vs damping {p_damp} W + Ω Σ(u×F) {p_turn} W");
 }
 
-/// Open finding: this balance does not yet hold to 1e-3. Free rolling, 30 km/h,
-/// μ = 1, default damping (α = 750 /s), 1.2 s, means over the last 0.3 s (2026-12-17):
-/// power in −vΣF_x = 346.15 W against damping 281.79 W + sliding 67.83 W (gap −1.0 %).
-/// It was −56 % before the second-order axle moment and −17.5 % before the model's ∂u/∂θ in
-/// the brush. The brush now puts into the tyre exactly what the structure's balance (the test
-/// above, 1e-6) accounts for. The rest is three discretisation terms of both signs, measured
-/// term by term (docs/wheel.md, "Where the 1 % goes"): the normal forces' work on the material
-/// passing the points, a Riemann sum of ∫ p ∂g/∂θ = 0 (−13.4 W, O(h^2.2)); the tread
-/// elements' energy lost to the interpolation of their transport (+6.3 W, O(h^2)); the
-/// increments carried with the end-of-step force (+3.7 W, O(Δt)). It converges (+0.14 % on a
-/// 4.7 mm patch at 40 kHz), but 1e-3 on this patch needs a brush whose increments and
-/// transport carry the elements' energy exactly. Run with `--ignored` to see the numbers.
-#[test]
-#[ignore = "open finding: the tread elements' transport leaves 1.0 % (see the doc comment)"]
-fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
-    // Free rolling on a level road, no torque, steady: the road (a drum) drives the tyre, and
-    // the power it puts in, −v ΣF_x (the road's forces on the tyre, e1 x), is dissipated by
-    // the material damping (computed independently from the response: the modal damping on
-    // the body-frame rate of u = Φη, crate::hub_force::ring_dissipation) and by the sliding
-    // tread elements. The mean hub Fx is then minus the rolling-resistance force P / v.
-    let (s, out) = steady_free_rolling();
+/// A ring of `elements` elements (100 modes, the default ring's foundation and damping) and the
+/// settings that keep the tyre when it is refined: the penalty and tread stiffness per unit
+/// area on a 10 mm footprint, at the default per-point stiffness on 200 elements (on 200
+/// elements a run is the default ring's). Returns the `tyre=` setting and the two stiffnesses.
+fn refined_ring(d: &TempDir, elements: usize) -> [String; 4] {
+    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let k3 = 1e6 / (2.0 * std::f64::consts::PI * r0 / 200.0 * 0.01);
+    let model = d.path().join(format!("ring{elements}.toml"));
+    std::fs::write(
+        &model,
+        format!("source = \"ring-fe\"\nname = \"ring{elements}\"\n[ring]\nelements = {elements}\nmodes = 100\nfoundation_radial_n_per_m2 = 1e6\nfoundation_tangential_n_per_m2 = 5e5\n[damping]\nkind = \"rayleigh\"\nalpha_per_s = 750.0\nbeta_s = 0.0\n"),
+    )
+    .unwrap();
+    [
+        format!("tyre=\"{}\"", model.display()),
+        "contact.footprint_half_width_m=0.005".into(),
+        format!("contact.stiffness_n_per_m3={k3:e}"),
+        format!("contact.friction.tread_stiffness_n_per_m3={k3:e}"),
+    ]
+}
+
+/// Free rolling at zero torque on a level road, steady, on the ring of `elements` elements:
+/// (power in −vΣF_x, damping, friction, mean hub F_x, mean My), W, W, W, N, N·m.
+fn free_rolling_balance(d: &TempDir, elements: usize) -> (f64, f64, f64, f64, f64) {
+    let ring = refined_ring(d, elements);
+    let mut sets = COMMON.to_vec();
+    sets.extend(ring.iter().map(String::as_str));
+    let (s, out) = steady_free_rolling_with(&sets);
     let rec = &out.records;
     let fr = out.frames.as_ref().unwrap();
     let m = s.base.n_modes();
@@ -303,16 +316,42 @@ fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
     let p_damp = crate::hub_force::ring_dissipation(&s, eta);
     let p_fric = last_mean(rec, STEADY, |x| x.friction_power_w);
     let p_in = -s.speed_m_per_s * last_mean(rec, STEADY, |x| x.shear_force_n);
-    let fx = last_mean(rec, STEADY, |x| x.fx_momentum_n);
-    let my = last_mean(rec, STEADY, moment);
-    let mc = last_mean(rec, STEADY, |x| x.wheel.unwrap().contact_moment_nm);
-    eprintln!(
-        "free rolling: power in {p_in:.4} W = −v·ΣF_x; damping {p_damp:.4} W + friction {p_fric:.4} W = {:.4} W (gap {:.2e}); hub Fx {fx:.4} N, My {my:.5} N·m, road moment on the deformed patch {mc:.5} N·m",
-        p_damp + p_fric,
-        (p_in - p_damp - p_fric) / p_in
-    );
-    assert!((p_in - p_damp - p_fric).abs() < 1e-3 * p_in, "power in {p_in} W vs damping {p_damp} W + friction {p_fric} W");
-    assert!((fx + (p_damp + p_fric) / s.speed_m_per_s).abs() < 1e-3 * fx.abs(), "hub Fx {fx} N vs −(P_damp + P_fric)/v");
+    (p_in, p_damp, p_fric, last_mean(rec, STEADY, |x| x.fx_momentum_n), last_mean(rec, STEADY, moment))
+}
+
+/// Free rolling on a level road, no torque, steady: the road (a drum) drives the tyre, and the
+/// power it puts in, −v ΣF_x (the road's forces on the tyre, e1 x), is dissipated by the
+/// material damping (computed independently from the response: the modal damping on the
+/// body-frame rate of u = Φη, crate::hub_force::ring_dissipation) and by the sliding tread
+/// elements. The mean hub Fx is then minus the rolling-resistance force P / v.
+///
+/// The brush's midpoint scheme (contact::friction) gives the elements exactly the work they
+/// store and slide away, so what is left of the balance is the patch's spatial discretisation:
+/// the normal forces' work on the material passing the points (a Riemann sum of
+/// ∫ p ∂g/∂θ = 0) and the tread transport's interpolation (docs/wheel.md, "Power balance").
+/// Both fall about as h²: the gap falls at least 3× each time the ring is refined, and on 800
+/// elements (2.4 mm) it closes to 1e-3. Measured 2026-12-21, 20 kHz: −2.05 %, −0.30 %,
+/// +0.063 % on 200, 400, 800 elements (the end-of-step scheme: −1.00 %, +0.65 %, +1.02 %, its
+/// first-order step terms left).
+#[test]
+fn free_rolling_at_zero_torque_puts_in_what_damping_and_friction_dissipate() {
+    let d = TempDir::new("free-rolling-balance");
+    let mut last_gap = f64::INFINITY;
+    for elements in [200, 400, 800] {
+        let (p_in, p_damp, p_fric, fx, my) = free_rolling_balance(&d, elements);
+        let gap = (p_in - p_damp - p_fric) / p_in;
+        eprintln!(
+            "free rolling, {elements} elements: power in {p_in:.4} W = −v·ΣF_x; damping {p_damp:.4} W + friction {p_fric:.4} W = {:.4} W (gap {gap:.3e}); hub Fx {fx:.4} N against −P/v {:.4} N, My {my:.2e} N·m",
+            p_damp + p_fric,
+            -(p_damp + p_fric) / V
+        );
+        assert!(gap.abs() < last_gap.abs() / 3.0, "{elements} elements: the balance's gap {gap:e} did not fall 3× from {last_gap:e}");
+        last_gap = gap;
+        if elements == 800 {
+            assert!(gap.abs() < 1e-3, "power in {p_in} W vs damping {p_damp} W + friction {p_fric} W (gap {gap:e})");
+            assert!((fx + (p_damp + p_fric) / V).abs() < 1e-3 * fx.abs(), "hub Fx {fx} N vs −(P_damp + P_fric)/v = {} N", -(p_damp + p_fric) / V);
+        }
+    }
 }
 
 /// The tread elements' discrete energy in steady rolling at the free-rolling slip
@@ -330,20 +369,12 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
     use rolltyre::contact::friction::BrushBudget;
     use rolltyre::contact::stepper::Stepper;
     let d = TempDir::new("brush-budget");
-    let model = d.path().join("ring400.toml");
-    std::fs::write(
-        &model,
-        "source = \"ring-fe\"\nname = \"ring400\"\n[ring]\nelements = 400\nmodes = 100\nfoundation_radial_n_per_m2 = 1e6\nfoundation_tangential_n_per_m2 = 5e5\n[damping]\nkind = \"rayleigh\"\nalpha_per_s = 750.0\nbeta_s = 0.0\n",
-    )
-    .unwrap();
     let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
     let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * V / r0);
-    // The default per-point stiffness 1e6 N/m per unit area on 200 elements and a 10 mm footprint.
-    let k3 = 1e6 / (2.0 * std::f64::consts::PI * r0 / 200.0 * 0.01);
-    let (pen, tread) = (format!("contact.stiffness_n_per_m3={k3:e}"), format!("contact.friction.tread_stiffness_n_per_m3={k3:e}"));
-    let tyre = format!("tyre=\"{}\"", model.display());
+    let [_, half_width, pen, tread] = refined_ring(&d, 200);
+    let [tyre, ..] = refined_ring(&d, 400);
     let run = |extra: &[&str]| -> BrushBudget {
-        let mut sets = vec!["speed_kmh=30", FLAT, "duration_s=0.8", "contact.friction.mu=1.0", spin.as_str()];
+        let mut sets = vec!["speed_kmh=30", FLAT, "duration_s=0.8", "contact.friction.mu=1.0", spin.as_str(), half_width.as_str(), pen.as_str(), tread.as_str()];
         sets.extend_from_slice(extra);
         let s = sim(&sets);
         let mut st = Stepper::new(&s);
@@ -358,11 +389,13 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
         let m = |x: f64| x / b.steps as f64;
         BrushBudget { work_w: m(b.work_w), stored_w: m(b.stored_w), sliding_w: m(b.sliding_w), increments_w: m(b.increments_w), transport_w: m(b.transport_w), released_w: m(b.released_w), steps: b.steps }
     };
-    let area = ["contact.footprint_half_width_m=0.005", pen.as_str(), tread.as_str()];
-    let coarse = run(&area);
-    let fine = run(&[area[0], area[1], area[2], tyre.as_str()]);
-    let fast = run(&[area[0], area[1], area[2], "sample_rate_hz=40000"]);
-    for (name, b) in [("200 elements, 20 kHz", &coarse), ("400 elements, 20 kHz", &fine), ("200 elements, 40 kHz", &fast)] {
+    let end = "contact.friction.scheme=\"end\"";
+    let coarse = run(&[end]);
+    let fine = run(&[end, tyre.as_str()]);
+    let fast = run(&[end, "sample_rate_hz=40000"]);
+    let mid = run(&[]);
+    let mid_fast = run(&["sample_rate_hz=40000"]);
+    for (name, b) in [("end, 200 elements, 20 kHz", &coarse), ("end, 400 elements, 20 kHz", &fine), ("end, 200 elements, 40 kHz", &fast), ("midpoint, 200 elements, 20 kHz", &mid), ("midpoint, 200 elements, 40 kHz", &mid_fast)] {
         eprintln!(
             "{name}: work {:.4} W = stored {:.4} + sliding {:.4} + increments {:.4} W; transport {:.4} W, released {:.4} W; steady: transport + stored − released = {:.2e} W",
             b.work_w,
@@ -377,10 +410,49 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
         assert!(identity.abs() < 1e-9 * b.work_w.abs(), "{name}: work {} W against stored + sliding + increments (off by {identity:e} W)", b.work_w);
         let pool = b.transport_w + b.stored_w - b.released_w;
         assert!(pool.abs() < 1e-2 * b.transport_w.abs(), "{name}: the elements' energy changes by {pool:e} W in steady rolling (transport {} W)", b.transport_w);
-        assert!(b.transport_w < 0.0 && b.increments_w > 0.0, "{name}: transport {} W should be a loss, increments {} W a loss", b.transport_w, b.increments_w);
+        assert!(b.transport_w < 0.0, "{name}: transport {} W should be a loss", b.transport_w);
     }
+    for b in [&coarse, &fine, &fast] {
+        assert!(b.increments_w > 0.0, "end scheme: increments {} W should be a loss", b.increments_w);
+    }
+    let (left, order) = (mid.increments_w / coarse.increments_w, mid_fast.increments_w / mid.increments_w);
+    eprintln!("midpoint: increments {:.4} W at 20 kHz, {:.4} W at 40 kHz (× {order:.3}); the end scheme's {:.4} W × {left:.3}", mid.increments_w, mid_fast.increments_w, coarse.increments_w);
+    assert!(left.abs() < 0.15, "the midpoint scheme keeps {left} of the end scheme's increments ({} W against {} W)", mid.increments_w, coarse.increments_w);
     let (tr, inc) = (fine.transport_w / coarse.transport_w, fast.increments_w / coarse.increments_w);
     eprintln!("halving the spacing: transport × {tr:.3}; halving the step: increments × {inc:.3}");
     assert!(tr < 1.0 / 3.0, "the transport's loss fell only × {tr} when the spacing halved");
     assert!((0.4..0.6).contains(&inc), "the increments' loss changed × {inc} when the step halved (first order: × 0.5)");
+}
+
+
+/// The two brush schemes (contact.friction.scheme: the element's force halfway along its
+/// step's convective travel, or at its end) are two paths to the same limit as Δt → 0:
+/// steady rolling at a prescribed spin near free rolling (slip 1.1 %), where F_x is a small
+/// difference of large terms and shows the step's error most. Each is first order here (its
+/// change halves, × 0.3 to 0.7, when the rate doubles), from opposite sides, and their
+/// Richardson limits from 40 and 80 kHz agree to 1 % of F_x. Measured 2026-12-21: end 14.29,
+/// 16.79, 17.82 N; midpoint 25.81, 22.46, 20.63 N at 20, 40, 80 kHz; limits 18.84 and 18.80 N.
+#[test]
+fn the_midpoint_and_end_of_step_brushes_converge_to_the_same_force() {
+    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * V / r0);
+    let mut limits = Vec::new();
+    for scheme in ["end", "midpoint"] {
+        let sc = format!("contact.friction.scheme=\"{scheme}\"");
+        let fx: Vec<f64> = [20000, 40000, 80000]
+            .iter()
+            .map(|rate| {
+                let sr = format!("sample_rate_hz={rate}");
+                let s = sim(&["speed_kmh=30", FLAT, "duration_s=0.8", "contact.friction.mu=1.0", spin.as_str(), sc.as_str(), sr.as_str()]);
+                last_mean(&util::records(&s), STEADY, |x| x.fx_momentum_n)
+            })
+            .collect();
+        let ratio = (fx[2] - fx[1]) / (fx[1] - fx[0]);
+        let limit = 2.0 * fx[2] - fx[1];
+        eprintln!("{scheme}: Fx {:.4}, {:.4}, {:.4} N at 20, 40, 80 kHz; change × {ratio:.3}; Richardson limit {limit:.4} N", fx[0], fx[1], fx[2]);
+        assert!((0.3..0.7).contains(&ratio), "{scheme}: Fx changed × {ratio} when the rate doubled (first order: × 0.5)");
+        limits.push(limit);
+    }
+    let (a, b) = (limits[0], limits[1]);
+    assert!((a - b).abs() < 1e-2 * a.abs(), "the schemes' limits differ: end {a} N, midpoint {b} N");
 }

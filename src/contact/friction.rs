@@ -21,12 +21,33 @@
 //! material path over one step (semi-Lagrangian, unconditionally stable for the transport):
 //!
 //! ```text
-//! q_trial,i = q^n(θ_i − ΩΔt) + [X⁰_i − R(−ΩΔt) X⁰_i] + v Δt e_x
-//!           + [s_i − s(θ_i − ΩΔt)] + [u_i^{n+1} − u_i^n + ΩΔt (∂u/∂θ)_i^n]
+//! q_trial,i = q^n(θ_i − ΩΔt) + c_i + [u_i^{n+1} − u_i^n]
+//! c_i = Ω Δt ẑ × X⁰_i + v Δt e_x + [s_i − s(θ_i − ΩΔt)] + ΩΔt (∂u/∂θ)_i^n
+//! stick:  F_t = −k_t (q − ½ c)      (scheme "midpoint", the default)
 //! ```
 //!
+//! `c` is the convective increment: what the element's base travels relative to the road in
+//! one step of steady rolling, each part taken at the point's end of the step (a backward
+//! difference along the path). Its deflection `q` then leads the continuous one by half an
+//! increment (½ v_slip Δt), and the force of `q − ½c` is that of the element halfway along its
+//! step: second order in Δt along the path, and energy-exact, because the force of the mean
+//! deflection does the work `½k(|q^{n+1}|² − |q_up|²)` on a steady increment. The rigid part
+//! is the point's own velocity times Δt, so the power the elements take, `F·c/Δt`, is the
+//! power of the road and of the moment `Σ X × F` that turns the wheel. The Eulerian time change
+//! `u^{n+1} − u^n` stays at the step's end (force `k_t` per unit of it): the implicit coupling,
+//! and with it the step's stability bound, is the end scheme's. (Taking the whole increment's
+//! midpoint, the time change's too, delays the force half a step: a negative damping of
+//! `k_t Δt / 2` per point.)
+//!
+//! Scheme "end" (the earlier one, kept as the oracle of the midpoint as Δt → 0) takes the
+//! force at the step's end, `F_t = −k_t q`, with the rigid part the exact chord
+//! `X⁰_i − R(−ΩΔt) X⁰_i`. Its elements take `½k|Δq|²/Δt` more than they store (first order in
+//! Δt: 1.7 W of 68 W of sliding in free rolling on the default ring), and the chord points
+//! along the velocity half a step back, not the point's (2 W), so its free-rolling power
+//! balance keeps a first-order gap of about 1 % that refining the patch does not remove.
+//!
 //! with `s = X − X⁰` the static shape of a loaded base against the undeformed revolve and `u`
-//! the modal response. The rigid part is exact. The response's material rate uses the model's
+//! the modal response. The response's material rate uses the model's
 //! own derivative `∂u/∂θ = (GΦ)η` at the points (output rows of the step), not an
 //! interpolation of u: in steady rolling the brush then puts into the tyre exactly the power
 //! `Ω Σ F·∂u/∂θ` that the modal model's energy identity accounts for (interpolating u between
@@ -72,7 +93,7 @@ pub struct Brush {
     /// Tread (bristle) stiffness per point, N/m.
     pub k: Vec<f64>,
     pub upstream: Vec<Upstream>,
-    /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x`, e1, m.
+    /// The rigid part of the step's travel ([`SpinKinematics::rigid`]), e1, m.
     pub rigid: Vec<[f64; 3]>,
     /// `X_i − X⁰_i`: the base's static shape against the undeformed revolve, e1, m.
     pub shape: Vec<[f64; 3]>,
@@ -93,6 +114,8 @@ pub struct Brush {
     kin: SpinKinematics,
     /// The deflection at the upstream angle of this step's trial (e1), m.
     q_up: Vec<[f64; 3]>,
+    /// Half the step's convective increment (e1), m: the force is that of `q − shift`.
+    shift: Vec<[f64; 3]>,
     /// The elements' discrete energy, summed over the steps since it was switched on
     /// ([`Brush::keep_budget`]); `None` (the default) costs nothing.
     pub budget: Option<BrushBudget>,
@@ -104,10 +127,12 @@ pub struct Brush {
 /// (divide by `steps` for the mean). Per step, with `Δs` the trial's increment (the base's
 /// travel relative to the road) and `q_up` the deflection interpolated to the upstream angle:
 /// `work = stored + sliding + increments` exactly over the loaded points, where
-/// `work = Σ k q^{n+1}·Δs / Δt` is what the tyre does on the elements,
-/// `stored = Σ ½k(|q^{n+1}|² − |q_up|²) / Δt`, `sliding = Σ μF_n |slip| / Δt` and
-/// `increments = Σ ½k |q^{n+1} − q_up|² / Δt` (the energy the increment loses to the force at
-/// the end of the step: first order in Δt). Elements that leave contact let go of
+/// `work = Σ F·Δs / Δt` is what the tyre does on the elements (F the element's force),
+/// `stored = Σ ½k(|q^{n+1}|² − |q_up|²) / Δt`, `sliding = Σ F·(Δs − Δq) / Δt` (the tip's slip
+/// against the force) and `increments = Σ [F·Δq − ½k(|q^{n+1}|² − |q_up|²)] / Δt`, with
+/// `Δq = q^{n+1} − q_up`: the energy the increment loses to where its force is taken. At the
+/// step's end (scheme "end") it is `½k|Δq|²/Δt`, first order in Δt; halfway (the midpoint
+/// scheme) it vanishes on a steady sticking increment. Elements that leave contact let go of
 /// `released = Σ ½k |q_up|² / Δt`. The transport from the last step's points to the upstream
 /// angles changes the elements' energy by `transport = Σ ½k(|q_up|² − |q^n|²) / Δt`
 /// (negative: the interpolation loses energy). The elements' total energy changes by
@@ -169,15 +194,18 @@ pub struct SpinKinematics {
     pub omega_upstream: f64,
     /// Each point's tread line, its members sorted by angle (built once).
     pub sorted_line: Vec<Vec<usize>>,
+    /// The midpoint scheme (see the module doc): the rigid increment is the point's velocity
+    /// times Δt, and the force is taken half the convective increment upstream.
+    pub midpoint: bool,
 }
 
 impl SpinKinematics {
     /// From the points' undeformed positions `x0`, material angles `theta` and tread lines
     /// `line`, the road speed v and the step Δt, with the upstream locations to be built for
     /// the spin `omega`.
-    pub fn new(x0: Vec<[f64; 3]>, theta: Vec<f64>, line: &[usize], v: f64, dt: f64, omega: f64) -> SpinKinematics {
+    pub fn new(x0: Vec<[f64; 3]>, theta: Vec<f64>, line: &[usize], v: f64, dt: f64, omega: f64, midpoint: bool) -> SpinKinematics {
         let sorted_line = sorted_lines(&theta, line);
-        SpinKinematics { x0, theta, v_dt: v * dt, dt, omega_upstream: omega, sorted_line }
+        SpinKinematics { x0, theta, v_dt: v * dt, dt, omega_upstream: omega, sorted_line, midpoint }
     }
 
     /// Upstream locations of the material at each point one step earlier, for the spin Ω:
@@ -186,8 +214,9 @@ impl SpinKinematics {
         (0..self.theta.len()).map(|i| upstream_on_line(&self.theta, &self.sorted_line[i], i, omega * self.dt)).collect()
     }
 
-    /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x` for every point (the rigid part of the material's
-    /// travel relative to the road over one step).
+    /// The rigid part of the material's travel relative to the road over one step, for every
+    /// point: `ΩΔt ẑ × X⁰_i + v Δt e_x` (midpoint scheme), or the exact chord
+    /// `X⁰_i − R(−ΩΔt) X⁰_i + v Δt e_x` (end scheme).
     pub fn rigid(&self, omega: f64) -> Vec<[f64; 3]> {
         let mut out = vec![[0.0; 3]; self.x0.len()];
         self.rigid_into(omega, &mut out);
@@ -195,6 +224,14 @@ impl SpinKinematics {
     }
 
     fn rigid_into(&self, omega: f64, out: &mut [[f64; 3]]) {
+        if self.midpoint {
+            // The point's velocity Ω ẑ × X⁰ + v e_x, times Δt.
+            let w = omega * self.dt;
+            for (o, x0) in out.iter_mut().zip(&self.x0) {
+                *o = [-w * x0[1] + self.v_dt, w * x0[0], 0.0];
+            }
+            return;
+        }
         let rot = -omega * self.dt;
         let (cr, sr) = (rot.cos(), rot.sin());
         for (o, x0) in out.iter_mut().zip(&self.x0) {
@@ -312,7 +349,9 @@ impl Brush {
             self.q_up[i] = q_up;
             for c in 0..3 {
                 let u_n = self.w[i][c] - self.shape[i][c];
-                self.base[i][c] = q_up[c] + self.rigid[i][c] + self.shape[i][c] - s_up[c] + r[i][c] - u_n + omega_dt * self.dw[i][c];
+                let conv = self.rigid[i][c] + self.shape[i][c] - s_up[c] + omega_dt * self.dw[i][c];
+                self.base[i][c] = q_up[c] + conv + r[i][c] - u_n;
+                self.shift[i][c] = if self.kin.midpoint { 0.5 * conv } else { 0.0 };
             }
         }
     }
@@ -358,7 +397,7 @@ impl Brush {
         // Trial offsets b = t·base + bn.
         for c in 0..nt {
             for i in 0..nc {
-                b[c * nc + i] = dot(&t[i][c], &self.base[i]) + bn[c * nc + i];
+                b[c * nc + i] = dot(&t[i][c], &self.base[i]) + bn[c * nc + i] - dot(&t[i][c], &self.shift[i]);
             }
         }
         active.clear();
@@ -487,8 +526,9 @@ impl Brush {
             let mut qn = [0.0; 3];
             if fn_[i] > 0.0 {
                 for c in 0..nt {
+                    let qc = self.deflection(i, c, t, ft);
                     for a in 0..3 {
-                        qn[a] -= ft[c * nc + i] * t[i][c][a] / self.k[i];
+                        qn[a] += qc * t[i][c][a];
                     }
                 }
                 if let State::Slip(_) = self.state[i] {
@@ -496,7 +536,7 @@ impl Brush {
                     let mut d2 = 0.0;
                     for c in 0..nt {
                         let stuck = self.stuck(i, c, u, r, t);
-                        let qc = -ft[c * nc + i] / self.k[i];
+                        let qc = self.deflection(i, c, t, ft);
                         d2 += (stuck - qc) * (stuck - qc);
                     }
                     self.dissipation_w += self.mu * fn_[i] * d2.sqrt() / dt_s;
@@ -513,6 +553,13 @@ impl Brush {
 }
 
 impl Brush {
+    /// Point i's element deflection along tangent c at the step's end, from its force:
+    /// `−F/k`, plus the midpoint scheme's half convective increment (its force is that of
+    /// `q − c/2`).
+    fn deflection(&self, i: usize, c: usize, t: &[[[f64; 3]; 2]], ft: &[f64]) -> f64 {
+        -ft[c * self.nc + i] / self.k[i] + dot(&t[i][c], &self.shift[i])
+    }
+
     /// Point i's stuck-tip deflection along tangent c at the step's end: the trial
     /// `t_c · (base_i + u_i − r_i)` (`u` the displacement at the step's end, `r` its part
     /// without the step's forces).
@@ -539,12 +586,13 @@ impl Brush {
             }
             for c in 0..nt {
                 let trial = self.stuck(i, c, u, r, t);
-                let (qn, qu) = (-ft[c * nc + i] / k, dot(&t[i][c], &self.q_up[i]));
-                d.work_w += k * qn * (trial - qu);
+                let (qn, qu) = (self.deflection(i, c, t, ft), dot(&t[i][c], &self.q_up[i]));
+                let f = -ft[c * nc + i];
+                d.work_w += f * (trial - qu);
                 d.stored_w += 0.5 * k * (qn * qn - qu * qu);
-                d.increments_w += 0.5 * k * (qn - qu) * (qn - qu);
+                d.increments_w += f * (qn - qu) - 0.5 * k * (qn * qn - qu * qu);
                 if let State::Slip(_) = self.state[i] {
-                    d.sliding_w += k * qn * (trial - qn);
+                    d.sliding_w += f * (trial - qn);
                 }
             }
         }
@@ -596,6 +644,7 @@ impl BrushSetup {
             sliding: 0,
             kin: self.kin.clone(),
             q_up: vec![[0.0; 3]; nc],
+            shift: vec![[0.0; 3]; nc],
             budget: None,
             scratch: BrushScratch::new(nc * nt),
         }

@@ -5,7 +5,7 @@
 
 use super::foh::FohModal;
 use super::friction::{BrushSetup, SpinKinematics};
-use crate::scenario::params::NormalMode;
+use crate::scenario::params::{FrictionScheme, NormalMode};
 use super::stability::{self, Stability};
 use super::newton::Newton;
 use super::preload::{solve_static, Target};
@@ -494,7 +494,7 @@ impl Simulation {
                     (0..m).map(|k| dcart[a][(r % nc, k)]).collect()
                 })
                 .collect();
-            let kin = SpinKinematics::new(x0s, theta, &line, v, dt, omega);
+            let kin = SpinKinematics::new(x0s, theta, &line, v, dt, omega, fr.scheme == FrictionScheme::Midpoint);
             let upstream = kin.upstream(omega);
             let rigid = kin.rigid(omega);
             Some(BrushSetup { mu: fr.mu, k: k_tread, upstream, rigid, shape, w0, dw0, kin })

@@ -137,6 +137,23 @@ pub struct FrictionParams {
     /// At most this many stick/slip and normal–tangential iterations per step.
     #[serde(default = "default_friction_iter")]
     pub max_iter: usize,
+    /// Where along its step's convective travel a tread element's force is taken.
+    #[serde(default)]
+    pub scheme: FrictionScheme,
+}
+
+/// `contact.friction.scheme`: where along the material's travel over a step (its convective
+/// increment: rigid rotation, road travel, the deformation's `Ω ∂u/∂θ`) the element's force is
+/// taken (see `contact::friction`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionScheme {
+    /// Halfway: second order in the step, and in steady rolling the elements take exactly the
+    /// power the tyre gives them.
+    #[default]
+    Midpoint,
+    /// At the step's end (first order; kept as the midpoint scheme's oracle as Δt → 0).
+    End,
 }
 
 fn default_tread_stiffness() -> f64 {
@@ -149,7 +166,7 @@ fn default_friction_iter() -> usize {
 
 impl Default for FrictionParams {
     fn default() -> FrictionParams {
-        FrictionParams { mu: 0.0, tread_stiffness_n_per_m: default_tread_stiffness(), tread_stiffness_n_per_m3: None, max_iter: default_friction_iter() }
+        FrictionParams { mu: 0.0, tread_stiffness_n_per_m: default_tread_stiffness(), tread_stiffness_n_per_m3: None, max_iter: default_friction_iter(), scheme: FrictionScheme::Midpoint }
     }
 }
 
