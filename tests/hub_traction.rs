@@ -10,8 +10,9 @@ use rolltyre::contact::simulate::{HubRecord, Simulation};
 const FLAT: &str = "road={ spacing_m = 0.002, lead_in_m = 0.5, section = [{ kind = \"flat\", length_m = 30.0 }] }";
 const BUMP: &str = "road={ spacing_m = 0.001, lead_in_m = 0.6, section = [{ kind = \"cosine_bump\", height_m = 0.004, length_m = 0.05 }, { kind = \"flat\", length_m = 10.0 }] }";
 const V: f64 = 30.0 / 3.6;
-/// The free-rolling spin of the default ring at 30 km/h with μ = 1 (docs/wheel.md): Fx is the
-/// rolling resistance alone, far from saturation.
+/// Near the free-rolling spin of the default ring at 30 km/h with μ = 1 (the end-of-step
+/// brush's; the midpoint brush's is −27.4596 rad/s, docs/wheel.md): Fx is tens of newtons, far
+/// from saturation.
 const FREE_ROLLING: &str = "wheel.spin_rad_per_s=-27.4617";
 
 fn sim(sets: &[&str]) -> Simulation {
