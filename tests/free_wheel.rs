@@ -12,6 +12,12 @@ fn sim(sets: &[&str]) -> Simulation {
     util::default_sim(sets)
 }
 
+/// The default ring's rolling radius, m (one preparation for all the tests that need it).
+fn default_radius() -> f64 {
+    static R: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *R.get_or_init(|| sim(&["duration_s=0.001"]).base.rolling_radius_m)
+}
+
 /// Means over the last `frac` of a run.
 fn last_mean(r: &[HubRecord], frac: f64, f: impl Fn(&HubRecord) -> f64) -> f64 {
     let t = &r[((1.0 - frac) * r.len() as f64) as usize..];
@@ -47,7 +53,7 @@ fn a_free_wheel_settles_at_the_spin_where_the_prescribed_spin_balances_its_torqu
     // The wheel's spin against the tyre's tangential stiffness is a lightly damped mode
     // (about 28 Hz, decaying in about 60 ms), and the belt creeps against the rim with a time
     // constant of about 75 ms (see COMMON).
-    let r = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let r = default_radius();
     for torque in [0.0f64, 150.0] {
         let t = format!("wheel.torque_nm={torque:e}");
         let run = |free: bool, omega0: Option<f64>| {
@@ -286,7 +292,7 @@ fn free_rolling_contact_moment_vanishes_and_the_contact_power_feeds_the_damping(
 /// area on a 10 mm footprint, at the default per-point stiffness on 200 elements (on 200
 /// elements a run is the default ring's). Returns the `tyre=` setting and the two stiffnesses.
 fn refined_ring(d: &TempDir, elements: usize) -> [String; 4] {
-    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let r0 = default_radius();
     let k3 = 1e6 / (2.0 * std::f64::consts::PI * r0 / 200.0 * 0.01);
     let model = d.path().join(format!("ring{elements}.toml"));
     std::fs::write(
@@ -369,7 +375,7 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
     use rolltyre::contact::friction::BrushBudget;
     use rolltyre::contact::stepper::Stepper;
     let d = TempDir::new("brush-budget");
-    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let r0 = default_radius();
     let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * V / r0);
     let [_, half_width, pen, tread] = refined_ring(&d, 200);
     let [tyre, ..] = refined_ring(&d, 400);
@@ -434,7 +440,7 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
 /// 16.79, 17.82 N; midpoint 25.81, 22.46, 20.63 N at 20, 40, 80 kHz; limits 18.84 and 18.80 N.
 #[test]
 fn the_midpoint_and_end_of_step_brushes_converge_to_the_same_force() {
-    let r0 = sim(&["duration_s=0.001"]).base.rolling_radius_m;
+    let r0 = default_radius();
     let spin = format!("wheel.spin_rad_per_s={:e}", -(1.0 - 0.01117) * V / r0);
     let mut limits = Vec::new();
     for scheme in ["end", "midpoint"] {
