@@ -387,7 +387,9 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
     let roads = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("roads");
     let (bump, iso) = (roads.join("cosine-bump-1mm-x-50mm.road.toml"), roads.join("iso8608-c.road.toml"));
     let road_arg = format!("{},{}", bump.display(), iso.display());
-    let common = ["--set", "duration_s=0.03", "--set", "output.plots=false"];
+    // From 1.9 m: both roads leave their 2 m flat lead-in within the run, so a run given the
+    // other road's heights would differ.
+    let common = ["--set", "duration_s=0.03", "--set", "output.plots=false", "--set", "road_start_m=1.9"];
     let mut args = vec!["sweep", "--speed-kmh", "30:90:3", "--road", &road_arg, "--jobs", "2", "-o", "sw"];
     args.extend_from_slice(&common);
     let (code, out, err) = util::run(&args, dir.path());
@@ -408,6 +410,15 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
     let a = std::fs::read(dir.join("sw/060.00kmh_cosine-bump-1mm-x-50mm/hub.csv")).unwrap();
     let b = std::fs::read(dir.join("one/hub.csv")).unwrap();
     assert!(a == b, "the sweep's 60 km/h run differs from the single run ({} vs {} bytes)", a.len(), b.len());
+    // The sweep loads each road once and shares it: the second road's run must be its own too.
+    let iso_set = format!("road={}", toml::Value::String(iso.to_string_lossy().into_owned()));
+    let mut single = vec!["simulate", "--set", "speed_kmh=90", "--set", &iso_set, "-o", "two"];
+    single.extend_from_slice(&common);
+    let out = util::rolltyre().args(&single).current_dir(dir.path()).env("RAYON_NUM_THREADS", "1").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let a = std::fs::read(dir.join("sw/090.00kmh_iso8608-c/hub.csv")).unwrap();
+    let b = std::fs::read(dir.join("two/hub.csv")).unwrap();
+    assert!(a == b, "the sweep's 90 km/h run on the second road differs from the single run ({} vs {} bytes)", a.len(), b.len());
     // Every row is its folder's run: same speed and road in the folder's summary.
     for r in &rows {
         let f: Vec<&str> = r.split(',').collect();
@@ -415,6 +426,33 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
         let v: f64 = f[1].parse().unwrap();
         assert_eq!(summary["speed_kmh"].as_f64(), Some(v), "{r}");
         assert!(f[0].ends_with(f[2]), "{r}");
+    }
+}
+
+/// A sweep builds the rotating model once ([`SharedModel`]); a run takes it only where it is
+/// the model the run would build: another formulation, damping or prestress gets its own.
+#[test]
+fn a_shared_rotating_model_serves_only_the_runs_it_fits() {
+    use rolltyre::contact::{ContactInputs, SharedModel};
+    let sc = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scenario::default_with(&sets).unwrap()
+    };
+    let base_sc = sc(&[]);
+    let inputs = rolltyre::scenario::load_inputs(&base_sc).unwrap();
+    let shared = SharedModel::build(&base_sc, &inputs.base).unwrap();
+    assert!(shared.fits(&base_sc, &inputs.base));
+    let omega = -40.0;
+    for sets in [&["formulation=\"paper\""][..], &["centrifugal_prestress=false"], &["damping.kind=\"modal\"", "damping.ratio=0.05"]] {
+        let other = sc(sets);
+        assert!(!shared.fits(&other, &inputs.base), "{sets:?}: the default's model must not fit");
+        let with = Simulation::new_with(other.clone(), inputs.clone(), Some(&shared)).unwrap();
+        let own = Simulation::new(other, inputs.clone()).unwrap();
+        let (a, b) = (with.model.matrices(omega), own.model.matrices(omega));
+        let diff = (&a.K - &b.K).norm_max() + (&a.C - &b.C).norm_max();
+        assert!(diff == 0.0, "{sets:?}: the run's model differs from its own by {diff:e}");
+        let shared_k = Simulation::new_with(base_sc.clone(), inputs.clone(), Some(&shared)).unwrap().model.matrices(omega).K;
+        assert!((&shared_k - &b.K).norm_max() > 0.0, "{sets:?}: the case does not change the model, so it tests nothing");
     }
 }
 

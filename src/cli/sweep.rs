@@ -163,9 +163,10 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
         }
         b.build().map_err(|e| Error::Usage(format!("--jobs: {e}")))?
     };
-    let prepared: Vec<Result<Simulation, (String, Error)>> = pool.install(|| {
-        todo.par_iter().map(|&k| Simulation::prepare(cases[k].scenario.clone()).map_err(|e| (cases[k].name.clone(), e))).collect()
-    });
+    // What the runs share (the tyre, its rotating model, each road) is built once.
+    let scenarios: Vec<crate::scenario::Scenario> = todo.iter().map(|&k| cases[k].scenario.clone()).collect();
+    let prepared: Vec<Result<Simulation, (String, Error)>> =
+        pool.install(|| crate::scenario::prepare_all(&scenarios)).into_iter().zip(&todo).map(|(r, &k)| r.map_err(|e| (cases[k].name.clone(), e))).collect();
     let mut sims = Vec::with_capacity(prepared.len());
     for p in prepared {
         match p {

@@ -62,6 +62,7 @@ pub mod stability;
 pub mod stepper;
 
 pub use law::PenaltyLaw;
+pub use prepare::SharedModel;
 pub use points::ContactPoints;
 
 /// What the contact stage is handed, loaded (by `crate::scenario::load_inputs`): the modal

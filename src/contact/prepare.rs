@@ -63,11 +63,66 @@ fn probe_row(base: &ModalBase, spec: &str) -> Result<Vec<(usize, f64)>, String> 
 }
 
 
+/// A base's rotating model built once for runs that differ only in speed and road (a
+/// sweep's): it depends on the base, the formulation, the damping and the centrifugal
+/// prestress, not on Ω. [`Simulation::new_with`] takes it where those match the run's, and
+/// builds its own otherwise.
+#[derive(Debug, Clone)]
+pub struct SharedModel {
+    formulation: Formulation,
+    damping: Damping,
+    prestress: bool,
+    /// The base it was built from: name and natural frequencies.
+    base_name: String,
+    base_omega: Vec<f64>,
+    model: RotatingModel,
+}
+
+/// The damping a scenario's run uses: its own, else the base's.
+fn run_damping(sc: &Scenario, base: &ModalBase) -> Damping {
+    sc.damping.clone().unwrap_or_else(|| base.damping.clone())
+}
+
+fn build_model(sc: &Scenario, base: &ModalBase, damping: &Damping) -> Result<RotatingModel, Error> {
+    Ok(RotatingModel::new(base, sc.formulation, damping, DerivativeMethod::Auto)?.with_prestress(sc.centrifugal_prestress))
+}
+
+impl SharedModel {
+    /// The rotating model of `base` as `sc` would build it.
+    pub fn build(sc: &Scenario, base: &ModalBase) -> Result<SharedModel, Error> {
+        let damping = run_damping(sc, base);
+        let model = build_model(sc, base, &damping)?;
+        Ok(SharedModel {
+            formulation: sc.formulation,
+            damping,
+            prestress: sc.centrifugal_prestress,
+            base_name: base.name.clone(),
+            base_omega: base.omega_rad_per_s.clone(),
+            model,
+        })
+    }
+
+    /// Whether it is the model `sc` would build on `base`.
+    pub fn fits(&self, sc: &Scenario, base: &ModalBase) -> bool {
+        self.formulation == sc.formulation
+            && self.prestress == sc.centrifugal_prestress
+            && self.damping == run_damping(sc, base)
+            && self.base_name == base.name
+            && self.base_omega == base.omega_rad_per_s
+    }
+}
+
 impl Simulation {
     /// Check the scenario against the model and the road, and build everything (contact
     /// points, static preload, the discretised modal model, output rows) before the first
     /// step. No file I/O: the inputs come loaded (`crate::scenario::load_inputs`).
     pub fn new(scenario: Scenario, inputs: ContactInputs) -> Result<Simulation, Error> {
+        Simulation::new_with(scenario, inputs, None)
+    }
+
+    /// [`Simulation::new`] with the rotating model built beforehand ([`SharedModel`]), used
+    /// where it fits the scenario and the base.
+    pub fn new_with(scenario: Scenario, inputs: ContactInputs, shared: Option<&SharedModel>) -> Result<Simulation, Error> {
         let sc = scenario;
         let ContactInputs { base, road } = inputs;
         let wmax = base.omega_rad_per_s.iter().cloned().fold(0.0, f64::max);
@@ -82,8 +137,11 @@ impl Simulation {
             // A loaded base starts from its FE contact state (contact/loaded.rs).
             super::loaded::check(&sc, &base, g)?;
         }
-        let damping = sc.damping.clone().unwrap_or_else(|| base.damping.clone());
-        let model = RotatingModel::new(&base, sc.formulation, &damping, DerivativeMethod::Auto)?.with_prestress(sc.centrifugal_prestress);
+        let damping = run_damping(&sc, &base);
+        let model = match shared.filter(|m| m.fits(&sc, &base)) {
+            Some(m) => m.model.clone(),
+            None => build_model(&sc, &base, &damping)?,
+        };
         let mut points = match sc.contact.patch {
             Some([nc, nl]) => ContactPoints::patch(&base, nc, nl)?,
             None => ContactPoints::window(&base, sc.contact.window_deg.to_radians())?,

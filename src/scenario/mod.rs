@@ -20,23 +20,41 @@ pub use params::{
 pub use crate::contact::ContactInputs;
 
 use crate::contact::simulate::Simulation;
-use crate::modal_base::load_model;
-use crate::road::{compose_road, load_road};
+use crate::contact::SharedModel;
+use crate::modal_base::{load_model, ModalBase};
+use crate::road::{compose_road, load_road, Road};
 use crate::Error;
+
+/// The scenario's tyre as `load_model` takes it: a file resolved against the scenario's
+/// directory, else a built-in name.
+fn tyre_spec(sc: &Scenario) -> String {
+    if sc.tyre.ends_with(".toml") || sc.tyre.ends_with(".npz") {
+        sc.resolve(&sc.tyre).to_string_lossy().into_owned()
+    } else {
+        sc.tyre.clone()
+    }
+}
+
+/// What identifies the scenario's road: its resolved path, or an inline road's TOML.
+fn road_key(sc: &Scenario) -> String {
+    match &sc.road {
+        RoadRef::Path(p) => format!("path:{}", sc.resolve(p).display()),
+        RoadRef::Inline(t) => format!("inline:{}", toml::Value::Table(t.0.clone())),
+    }
+}
+
+fn load_scenario_road(sc: &Scenario) -> Result<Road, Error> {
+    Ok(match &sc.road {
+        RoadRef::Path(p) => load_road(&sc.resolve(p))?,
+        RoadRef::Inline(_) => compose_road(&sc.inline_road().expect("an inline road")?)?,
+    })
+}
 
 /// Load the scenario's modal base and road: the file paths are resolved against the
 /// scenario's directory; an inline road is composed.
 pub fn load_inputs(sc: &Scenario) -> Result<ContactInputs, Error> {
-    let tyre = if sc.tyre.ends_with(".toml") || sc.tyre.ends_with(".npz") {
-        sc.resolve(&sc.tyre).to_string_lossy().into_owned()
-    } else {
-        sc.tyre.clone()
-    };
-    let base = load_model(&tyre)?;
-    let road = match &sc.road {
-        RoadRef::Path(p) => load_road(&sc.resolve(p))?,
-        RoadRef::Inline(_) => compose_road(&sc.inline_road().expect("an inline road")?)?,
-    };
+    let base = load_model(&tyre_spec(sc))?;
+    let road = load_scenario_road(sc)?;
     Ok(ContactInputs { base, road })
 }
 
@@ -47,4 +65,45 @@ impl Simulation {
         let inputs = load_inputs(&scenario)?;
         Simulation::new(scenario, inputs)
     }
+}
+
+/// Prepare many runs (a sweep's speeds × roads), in parallel on the current rayon pool, with
+/// what they share done once: each distinct tyre is loaded (an FE ring's eigen-solve) and
+/// its rotating model built ([`crate::contact::SharedModel`]) once, each distinct road read
+/// once, and every run is then prepared from copies. The result for each scenario is the
+/// simulation [`Simulation::prepare`] gives it (`tests/contact.rs` compares a sweep's run with
+/// its single simulation byte for byte); where a shared load fails, the runs that need it
+/// are prepared on their own, which reports the error as a single run would.
+pub fn prepare_all(scenarios: &[Scenario]) -> Vec<Result<Simulation, Error>> {
+    use rayon::prelude::*;
+    use std::collections::HashMap;
+    // The distinct tyres (with what their rotating model depends on) and roads, in order.
+    let model_key = |sc: &Scenario| format!("{}|{:?}|{:?}|{}", tyre_spec(sc), sc.formulation, sc.damping, sc.centrifugal_prestress);
+    let mut tyres: Vec<(String, usize)> = Vec::new();
+    let mut roads: Vec<(String, usize)> = Vec::new();
+    for (k, sc) in scenarios.iter().enumerate() {
+        let (mk, rk) = (model_key(sc), road_key(sc));
+        if !tyres.iter().any(|(key, _)| *key == mk) {
+            tyres.push((mk, k));
+        }
+        if !roads.iter().any(|(key, _)| *key == rk) {
+            roads.push((rk, k));
+        }
+    }
+    let shared_tyres: HashMap<String, Option<(ModalBase, SharedModel)>> = tyres
+        .par_iter()
+        .map(|(key, k)| {
+            let sc = &scenarios[*k];
+            let built = load_model(&tyre_spec(sc)).ok().and_then(|base| SharedModel::build(sc, &base).ok().map(|m| (base, m)));
+            (key.clone(), built)
+        })
+        .collect();
+    let shared_roads: HashMap<String, Option<Road>> = roads.par_iter().map(|(key, k)| (key.clone(), load_scenario_road(&scenarios[*k]).ok())).collect();
+    scenarios
+        .par_iter()
+        .map(|sc| match (&shared_tyres[&model_key(sc)], &shared_roads[&road_key(sc)]) {
+            (Some((base, model)), Some(road)) => Simulation::new_with(sc.clone(), ContactInputs { base: base.clone(), road: road.clone() }, Some(model)),
+            _ => Simulation::prepare(sc.clone()),
+        })
+        .collect()
 }
