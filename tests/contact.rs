@@ -400,25 +400,19 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
     for r in &rows {
         assert!(r.split(',').nth(3) == Some("ok"), "row not ok: {r}");
     }
-    // One run again on its own, on one thread: the same bytes.
-    let bump_s = bump.to_string_lossy().into_owned();
-    let road_set = format!("road={}", toml::Value::String(bump_s));
-    let mut single = vec!["simulate", "--set", "speed_kmh=60", "--set", &road_set, "-o", "one"];
-    single.extend_from_slice(&common);
-    let out = util::rolltyre().args(&single).current_dir(dir.path()).env("RAYON_NUM_THREADS", "1").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let a = std::fs::read(dir.join("sw/060.00kmh_cosine-bump-1mm-x-50mm/hub.csv")).unwrap();
-    let b = std::fs::read(dir.join("one/hub.csv")).unwrap();
-    assert!(a == b, "the sweep's 60 km/h run differs from the single run ({} vs {} bytes)", a.len(), b.len());
-    // The sweep loads each road once and shares it: the second road's run must be its own too.
-    let iso_set = format!("road={}", toml::Value::String(iso.to_string_lossy().into_owned()));
-    let mut single = vec!["simulate", "--set", "speed_kmh=90", "--set", &iso_set, "-o", "two"];
-    single.extend_from_slice(&common);
-    let out = util::rolltyre().args(&single).current_dir(dir.path()).env("RAYON_NUM_THREADS", "1").output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let a = std::fs::read(dir.join("sw/090.00kmh_iso8608-c/hub.csv")).unwrap();
-    let b = std::fs::read(dir.join("two/hub.csv")).unwrap();
-    assert!(a == b, "the sweep's 90 km/h run on the second road differs from the single run ({} vs {} bytes)", a.len(), b.len());
+    // A run on each road again on its own, on one thread: the same bytes (the sweep reads each
+    // road once and shares it, so the second road's run is checked as well as the first's).
+    for (speed, road, run, out_dir) in [("60", &bump, "060.00kmh_cosine-bump-1mm-x-50mm", "one"), ("90", &iso, "090.00kmh_iso8608-c", "two")] {
+        let speed_set = format!("speed_kmh={speed}");
+        let road_set = format!("road={}", toml::Value::String(road.to_string_lossy().into_owned()));
+        let mut single = vec!["simulate", "--set", &speed_set, "--set", &road_set, "-o", out_dir];
+        single.extend_from_slice(&common);
+        let out = util::rolltyre().args(&single).current_dir(dir.path()).env("RAYON_NUM_THREADS", "1").output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let a = std::fs::read(dir.join("sw").join(run).join("hub.csv")).unwrap();
+        let b = std::fs::read(dir.join(out_dir).join("hub.csv")).unwrap();
+        assert!(a == b, "the sweep's run {run} differs from the single run ({} vs {} bytes)", a.len(), b.len());
+    }
     // Every row is its folder's run: same speed and road in the folder's summary.
     for r in &rows {
         let f: Vec<&str> = r.split(',').collect();
