@@ -77,33 +77,36 @@ impl Simulation {
 pub fn prepare_all(scenarios: &[Scenario]) -> Vec<Result<Simulation, Error>> {
     use rayon::prelude::*;
     use std::collections::HashMap;
-    // The distinct tyres (with what their rotating model depends on) and roads, in order.
-    let model_key = |sc: &Scenario| format!("{}|{:?}|{:?}|{}", tyre_spec(sc), sc.formulation, sc.damping, sc.centrifugal_prestress);
-    let mut tyres: Vec<(String, usize)> = Vec::new();
-    let mut roads: Vec<(String, usize)> = Vec::new();
-    for (k, sc) in scenarios.iter().enumerate() {
-        let (mk, rk) = (model_key(sc), road_key(sc));
-        if !tyres.iter().any(|(key, _)| *key == mk) {
-            tyres.push((mk, k));
-        }
-        if !roads.iter().any(|(key, _)| *key == rk) {
-            roads.push((rk, k));
-        }
-    }
+    // Each distinct tyre with the first scenario that names it builds the shared base and
+    // model (a run whose formulation, damping or prestress differ builds its own model:
+    // `SharedModel::fits`); each distinct road is read once.
+    let tyres = first_of_each(scenarios.iter().map(tyre_spec));
+    let roads = first_of_each(scenarios.iter().map(road_key));
     let shared_tyres: HashMap<String, Option<(ModalBase, SharedModel)>> = tyres
         .par_iter()
         .map(|(key, k)| {
             let sc = &scenarios[*k];
-            let built = load_model(&tyre_spec(sc)).ok().and_then(|base| SharedModel::build(sc, &base).ok().map(|m| (base, m)));
+            let built = load_model(key).ok().and_then(|base| SharedModel::build(sc, &base).ok().map(|m| (base, m)));
             (key.clone(), built)
         })
         .collect();
     let shared_roads: HashMap<String, Option<Road>> = roads.par_iter().map(|(key, k)| (key.clone(), load_scenario_road(&scenarios[*k]).ok())).collect();
     scenarios
         .par_iter()
-        .map(|sc| match (&shared_tyres[&model_key(sc)], &shared_roads[&road_key(sc)]) {
+        .map(|sc| match (&shared_tyres[&tyre_spec(sc)], &shared_roads[&road_key(sc)]) {
             (Some((base, model)), Some(road)) => Simulation::new_with(sc.clone(), ContactInputs { base: base.clone(), road: road.clone() }, Some(model)),
             _ => Simulation::prepare(sc.clone()),
         })
         .collect()
+}
+
+/// The distinct keys in order, each with the index of its first occurrence.
+fn first_of_each(keys: impl Iterator<Item = String>) -> Vec<(String, usize)> {
+    let mut out: Vec<(String, usize)> = Vec::new();
+    for (k, key) in keys.enumerate() {
+        if !out.iter().any(|(seen, _)| *seen == key) {
+            out.push((key, k));
+        }
+    }
+    out
 }
