@@ -34,6 +34,7 @@
 
 pub mod analysis;
 mod axis;
+mod ceiling;
 mod compose;
 pub mod crg;
 mod csv;
