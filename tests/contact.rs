@@ -427,7 +427,7 @@ fn a_sweep_runs_every_speed_and_road_in_parallel_and_each_run_equals_its_single_
 /// the model the run would build: another formulation, damping or prestress gets its own.
 #[test]
 fn a_shared_rotating_model_serves_only_the_runs_it_fits() {
-    use rolltyre::contact::{ContactInputs, SharedModel};
+    use rolltyre::contact::SharedModel;
     let sc = |sets: &[&str]| {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         Scenario::default_with(&sets).unwrap()

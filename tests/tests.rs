@@ -7,6 +7,7 @@ mod frequency;
 mod contact;
 mod contact_beyond;
 mod contact_limits;
+mod reach;
 mod free_wheel;
 mod mcap;
 mod fe;

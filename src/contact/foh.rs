@@ -366,6 +366,23 @@ impl FohModal {
         kernels::mat_re_dot(&self.cv, &y.re, &y.im, r);
     }
 
+    /// `r_i = Re(c_i · y)` for one patch point i (a row of [`FohModal::response`]).
+    pub fn response_at(&self, y: &StepState, i: usize) -> f64 {
+        let (ar, ai) = self.cv.row(i);
+        kernels::re_dot(ar, ai, &y.re, &y.im)
+    }
+
+    /// `‖c_i‖₂` for every patch point: `|Re(c_i · d)| ≤ ‖c_i‖₂ ‖d‖₂` bounds how far a point's
+    /// response moves when the state moves by `d`.
+    pub fn response_row_norms(&self) -> Vec<f64> {
+        (0..self.cv.rows)
+            .map(|i| {
+                let (ar, ai) = self.cv.row(i);
+                ar.iter().chain(ai).map(|v| v * v).sum::<f64>().sqrt()
+            })
+            .collect()
+    }
+
     /// `y ← E y + (E β₁ + β₀) V⁻¹B F`, with F the forces just solved for.
     pub fn advance(&self, y: &mut StepState, f: &[f64]) {
         kernels::advance(&self.e_re, &self.e_im, &self.w2t, f, &mut y.re, &mut y.im);

@@ -55,6 +55,7 @@ pub mod patch_edge;
 mod points;
 pub mod preload;
 mod prepare;
+pub mod reach;
 pub mod residual;
 pub mod result;
 pub mod simulate;

@@ -607,6 +607,7 @@ impl Simulation {
             probe_labels: sc.output.probes.clone(),
             hub,
             record_state: false,
+            every_point: false,
             scenario: sc,
             base,
             model,

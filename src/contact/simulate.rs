@@ -117,6 +117,9 @@ pub struct RunOutput {
     /// The coupled run's full state x = [q; q̇] at every step (steps × N), when
     /// [`Simulation::record_state`] is set (energy checks); empty otherwise.
     pub states: Vec<f64>,
+    /// How often the step skipped the points that could not reach the road
+    /// ([`super::reach`]); `None` where it computed every point.
+    pub reach: Option<super::reach::ReachStats>,
 }
 
 /// A prepared run.
@@ -149,6 +152,10 @@ pub struct Simulation {
     pub hub: Option<super::hub::HubRun>,
     /// Record the coupled run's full state at every step into [`RunOutput::states`].
     pub record_state: bool,
+    /// Compute the response and the road at every patch point at every step, instead of
+    /// skipping the points that cannot reach the road ([`super::reach`]): the oracle of that
+    /// skipping (same forces), for tests and benches.
+    pub every_point: bool,
     pub(super) footprint: FootprintMode,
     pub(super) half_length_m: f64,
     /// Rim reactions (6 rows, empty when the base has none), momentum balance (x, y) and
@@ -285,6 +292,7 @@ impl Simulation {
             newton_worst_residual_n: stepper.newton_worst_residual_n,
             wall_s: start.elapsed().as_secs_f64(),
             states,
+            reach: stepper.reach_stats(),
         };
         (out, failure)
     }

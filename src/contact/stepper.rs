@@ -10,7 +10,9 @@
 //!    remainder.
 //! 2. **Guard** ([`super::guards`]): `r` finite and smaller than the tyre.
 //! 3. **Gap**: `g_i = y_road(s_i, z_i) − h_hub − Y_i − r_i` with `s_i = s₀ + v t + X_i`, the road
-//!    height averaged or enveloped over the point's footprint.
+//!    height averaged or enveloped over the point's footprint. On a fixed hub's vertical modal
+//!    path, 1 and 3 are done only at the points that can reach the road ([`super::reach`]);
+//!    the others get the gap −∞ and a check after the solve.
 //! 4. **Contact solve**: `F = p(g − H₀F)` by Newton on the active set (`H₀` the instantaneous
 //!    compliance, plus `G_res` with residual flexibility).
 //! 5. **Outputs** at t_n on the true state `z_n = y_n + β₁V⁻¹B F_n`: rim reactions (+ the
@@ -31,6 +33,7 @@ use super::guards;
 use super::history::{history_for, History};
 use super::hub_green::HubGreen;
 use super::newton::Newton;
+use super::reach::{Reach, ReachStats};
 use super::simulate::{HubRecord, Simulation, WheelSample};
 use super::ContactError;
 use crate::units::e1_to_iso8855;
@@ -93,6 +96,8 @@ pub struct Stepper<'a> {
     general: Option<General>,
     /// A free wheel's spin (`[wheel] spin = "free"`).
     spin: Option<crate::wheel::FreeSpin>,
+    /// The points that can reach the road (vertical contact on a fixed hub, modal path).
+    reach: Option<Reach>,
     /// Newton iterations in total and at most in one step, and the worst converged residual, N.
     pub newton_total: usize,
     pub newton_max: usize,
@@ -123,6 +128,7 @@ impl<'a> Stepper<'a> {
             h0 += &res.g;
         }
         let sc = &sim.scenario;
+        let reach = Reach::new(sim, &h0);
         Stepper {
             sim,
             y,
@@ -147,6 +153,7 @@ impl<'a> Stepper<'a> {
             eta_buf: Vec::new(),
             general: (sim.dirs > 1).then(|| General::new(sim)),
             spin: sim.free_spin.clone(),
+            reach,
             newton_total: 0,
             newton_max: 0,
             newton_worst_residual_n: 0.0,
@@ -194,7 +201,7 @@ impl<'a> Stepper<'a> {
                 }
             }
             self.r.copy_from_slice(&p.out[..nk]);
-        } else {
+        } else if self.reach.is_none() {
             sim.foh.response(&self.y, &mut self.r);
         }
         // A quarter car's response holds the rim's height (its last output): the guard is on
@@ -211,6 +218,12 @@ impl<'a> Stepper<'a> {
             }
             None => (0.0, [0.0; 2]),
         };
+        if let Some(reach) = self.reach.as_mut() {
+            // The response at the points that can reach the road, and their gaps (the road
+            // query needs the hub's position, known here on a fixed hub).
+            let s_hub = sim.s0_m + sim.speed_m_per_s * t;
+            reach.gaps(sim, &self.y, s_hub, sim.statics.hub_height_m, &self.f_prev, &mut self.r, &mut self.g);
+        }
         guards::check_response(&self.r, rim_y, &sim.points, t, n)?;
         let st = if let Some(gen) = self.general.as_mut() {
             if let (Some(sp), Some(br)) = (&self.spin, gen.brush.as_mut()) {
@@ -223,14 +236,25 @@ impl<'a> Stepper<'a> {
             let hub = sim.statics.hub_height_m;
             let [px, py] = prescribed;
             let s_hub = sim.s0_m + sim.speed_m_per_s * t + px;
-            for i in 0..nc {
-                self.g[i] = sim.road_under_point(i, s_hub) - hub - py - sim.points.y_m[i] - self.r[i];
+            // With a reach, the gaps are in (above).
+            if self.reach.is_none() {
+                for i in 0..nc {
+                    self.g[i] = sim.road_under_point(i, s_hub) - hub - py - sim.points.y_m[i] - self.r[i];
+                }
             }
             self.f.copy_from_slice(&self.f_prev);
-            let st = match &sim.laws {
+            let mut st = match &sim.laws {
                 Some(l) => self.newton.solve_each(l, &self.g, &self.h0, &mut self.f),
                 None => self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f),
             };
+            if let Some(reach) = self.reach.as_mut() {
+                if st.converged && !reach.confirms(&self.f) {
+                    reach.redo(sim, &self.y, s_hub, hub, &self.f_prev, &mut self.r, &mut self.g);
+                    guards::check_response(&self.r, 0.0, &sim.points, t, n)?;
+                    self.f.copy_from_slice(&self.f_prev);
+                    st = self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f);
+                }
+            }
             guards::check_solve(&st, t, n)?;
             st
         };
@@ -420,6 +444,12 @@ impl<'a> Stepper<'a> {
         }
         std::mem::swap(&mut self.f_prev, &mut self.f);
         Ok(record)
+    }
+
+    /// How often the step skipped the points that cannot reach the road, and refreshed
+    /// ([`super::reach`]); `None` where every point is computed at every step.
+    pub fn reach_stats(&self) -> Option<ReachStats> {
+        self.reach.as_ref().map(|r| r.stats)
     }
 
     /// The contact forces of the last finished step, N (one per point).

@@ -1,0 +1,227 @@
+//! Which contact points can reach the road in a step, so that the step computes the patch
+//! response and the road height only at those (the vertical contact on a fixed hub, modal
+//! path: the default run, and the 3D bases with their hundreds of patch points).
+//!
+//! A patch is laid out wider than the contact, so that the contact can move and grow in it;
+//! on the default ring 13 of its 41 points carry load on average, and the outer ones are
+//! centimetres clear of the road. For those the step needs only to know that they stay clear.
+//!
+//! **The bound.** At a *refresh* (step m) every point's response `r_i^m = Re(c_i · y^m)` and
+//! gap are computed as in the full step. Between refreshes, point i's response moves by at
+//! most `|r_i^n − r_i^m| ≤ ‖c_i‖₂ ‖y^n − y^m‖₂` (Cauchy–Schwarz on the split re/im rows),
+//! and while the hub has moved less than [`LOOKAHEAD_STEPS`] steps of travel the road under
+//! the point is at most `R_i`, the highest road node over the footprints it passes in that
+//! travel ([`crate::road::Geometry::height_ceiling_m`]). So its gap is at most
+//!
+//! ```text
+//! ḡ_i^n = R_i − h_hub − Y_i − r_i^m + ‖c_i‖₂ δ_n,   δ_n = ‖y^n − y^m‖₂ (2n flops per step).
+//! ```
+//!
+//! A point unloaded at the refresh whose `ḡ_i ≤ −MARGIN_M` is *far*: the step skips its response
+//! and its road query and gives the solve the gap −∞ (out of contact). After the solve, the
+//! forces' own displacement there, `|(H₀F)_i| ≤ max_j |H₀_ij| ΣF`, is checked to keep it clear
+//! ([`Reach::confirms`]); where any bound fails, the step is done again with every point (a
+//! refresh). The solve then meets the same system as the full step (a far point is out of
+//! contact in both and its force stays zero), so the forces are those of the full step; the
+//! tests check it to the bit. [`Simulation::every_point`] is the oracle: every point at every step.
+
+use super::foh::{FohModal, StepState};
+use super::simulate::Simulation;
+use faer::Mat;
+
+/// How far below the road's reach a far point's gap bound must stay, m: far more than the
+/// forces' own displacement at a point out of contact (`max |H₀_ij| ΣF`, 0.1 mm at 3.5 kN on
+/// the default ring), so that the check after the solve rarely fails.
+pub const MARGIN_M: f64 = 1e-3;
+
+/// How much further below a point's bound must be at a refresh to count as far: the room its
+/// response has to move (`ρ_i δ`) before the bound fails and forces a refresh.
+pub const ROOM_M: f64 = 3e-3;
+
+/// The travel over which a refresh's road bounds hold, in steps: longer bounds fewer
+/// refreshes but a rougher road ceiling.
+pub const LOOKAHEAD_STEPS: f64 = 64.0;
+
+/// Counts over a run, for the bench and the tests.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ReachStats {
+    /// Steps that computed every point (the first, the hub's travel, a bound that failed).
+    pub refreshes: usize,
+    /// Steps whose solve was done again with every point (the check after the solve failed).
+    pub redone: usize,
+    /// Point-steps skipped, and point-steps in all.
+    pub skipped: usize,
+    pub point_steps: usize,
+}
+
+/// The reach of a run's patch: the far points and their bounds since the last refresh.
+pub struct Reach {
+    /// `‖c_i‖₂` (with a relative slack for rounding) and `max_j |H₀_ij|` per point.
+    rho: Vec<f64>,
+    h0_row_max: Vec<f64>,
+    /// The state and hub position at the last refresh.
+    y_re: Vec<f64>,
+    y_im: Vec<f64>,
+    s_ref: f64,
+    lookahead_m: f64,
+    /// `ḡ_i` without the `ρ_i δ` term, for the far points.
+    bound: Vec<f64>,
+    far: Vec<usize>,
+    near: Vec<usize>,
+    /// δ of this step (0 at a refresh).
+    delta: f64,
+    /// No refresh yet (or the last one is void).
+    stale: bool,
+    /// This step refreshed: every gap is the full step's, none is −∞.
+    refreshed: bool,
+    pub stats: ReachStats,
+}
+
+impl Reach {
+    /// The reach of `sim` with the step's compliance `h0`, or `None` where the step must
+    /// compute every point (a moving hub, the Green path, beyond the vertical, a loaded
+    /// base's shifted laws, a road without a cheap ceiling) or the run asks for that
+    /// ([`Simulation::every_point`]).
+    pub fn new(sim: &Simulation, h0: &Mat<f64>) -> Option<Reach> {
+        if sim.every_point || sim.hub.is_some() || sim.green.is_some() || sim.dirs != 1 || sim.laws.is_some() {
+            return None;
+        }
+        sim.road.geometry.height_ceiling_m(0.0, 0.0, 0.0, 0.0)?;
+        let nc = sim.points.len();
+        let n = sim.foh.n_states();
+        let rho = sim.foh.response_row_norms().into_iter().map(|v| v * (1.0 + 1e-9)).collect();
+        let h0_row_max = (0..nc).map(|i| (0..nc).map(|j| h0[(i, j)].abs()).fold(0.0, f64::max)).collect();
+        Some(Reach {
+            rho,
+            h0_row_max,
+            y_re: vec![0.0; n],
+            y_im: vec![0.0; n],
+            s_ref: 0.0,
+            lookahead_m: LOOKAHEAD_STEPS * sim.speed_m_per_s * sim.dt_s,
+            bound: vec![0.0; nc],
+            far: Vec::with_capacity(nc),
+            near: Vec::with_capacity(nc),
+            delta: 0.0,
+            stale: true,
+            refreshed: false,
+            stats: ReachStats::default(),
+        })
+    }
+
+    /// This step's response `r` and gaps `g` (−∞ at the far points) with the hub at road
+    /// coordinate `s_hub` and height `hub`; `f_prev` the last step's forces.
+    pub fn gaps(&mut self, sim: &Simulation, y: &StepState, s_hub: f64, hub: f64, f_prev: &[f64], r: &mut [f64], g: &mut [f64]) {
+        let nc = r.len();
+        self.stats.point_steps += nc;
+        let moved = s_hub - self.s_ref;
+        let mut fresh = self.stale || !(moved >= 0.0 && moved <= self.lookahead_m);
+        if !fresh {
+            let mut d2 = 0.0;
+            for ((a, b), (c, e)) in y.re.iter().zip(&y.im).zip(self.y_re.iter().zip(&self.y_im)) {
+                d2 += (a - c) * (a - c) + (b - e) * (b - e);
+            }
+            self.delta = d2.sqrt() * (1.0 + 1e-9);
+            // NaN fails the test too, and refreshes: the full step's guards then see it.
+            fresh = !self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta <= -MARGIN_M);
+        }
+        if fresh {
+            self.refresh(sim, y, s_hub, hub, f_prev, r, g);
+            return;
+        }
+        self.refreshed = false;
+        let foh: &FohModal = &sim.foh;
+        for &i in &self.near {
+            r[i] = foh.response_at(y, i);
+            g[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i] - r[i];
+        }
+        for &i in &self.far {
+            g[i] = f64::NEG_INFINITY;
+        }
+        self.stats.skipped += self.far.len();
+    }
+
+    /// Every point's response and gap, as the full step; the far points and their bounds
+    /// for the steps to come.
+    #[allow(clippy::too_many_arguments)]
+    fn refresh(&mut self, sim: &Simulation, y: &StepState, s_hub: f64, hub: f64, f_prev: &[f64], r: &mut [f64], g: &mut [f64]) {
+        let sc = &sim.scenario;
+        let pts = &sim.points;
+        sim.foh.response(y, r);
+        self.far.clear();
+        self.near.clear();
+        let (hl, hw) = (sim.half_length_m.abs(), sc.contact.footprint_half_width_m.abs());
+        for i in 0..r.len() {
+            g[i] = sim.road_under_point(i, s_hub) - hub - pts.y_m[i] - r[i];
+            let (s, z) = (s_hub + pts.x_m[i], sc.road_offset_m + pts.z_m[i]);
+            let ceiling = sim.road.geometry.height_ceiling_m(s - hl, s + hl + self.lookahead_m, z - hw, z + hw);
+            match ceiling {
+                Some(c) if f_prev[i] == 0.0 && c - hub - pts.y_m[i] - r[i] <= -MARGIN_M - ROOM_M => {
+                    self.bound[i] = c - hub - pts.y_m[i] - r[i];
+                    self.far.push(i);
+                }
+                _ => self.near.push(i),
+            }
+        }
+        self.y_re.copy_from_slice(&y.re);
+        self.y_im.copy_from_slice(&y.im);
+        self.s_ref = s_hub;
+        self.delta = 0.0;
+        self.stale = false;
+        self.refreshed = true;
+        self.stats.refreshes += 1;
+    }
+
+    /// After the solve: whether the forces `f` keep every far point out of contact with its
+    /// true gap (`ḡ_i + max_j |H₀_ij| ΣF ≤ 0`). When not, the caller redoes the step through
+    /// [`Reach::redo`].
+    pub fn confirms(&self, f: &[f64]) -> bool {
+        if self.refreshed || self.far.is_empty() {
+            return true;
+        }
+        let total: f64 = f.iter().sum();
+        self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta + self.h0_row_max[i] * total <= 0.0)
+    }
+
+    /// The step again with every point (the check after the solve failed).
+    pub fn redo(&mut self, sim: &Simulation, y: &StepState, s_hub: f64, hub: f64, f_prev: &[f64], r: &mut [f64], g: &mut [f64]) {
+        self.stats.redone += 1;
+        self.stats.skipped -= self.far.len();
+        self.refresh(sim, y, s_hub, hub, f_prev, r, g);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_far_point(bound: f64, rho: f64, h0_row_max: f64, delta: f64) -> Reach {
+        Reach {
+            rho: vec![rho, 1.0],
+            h0_row_max: vec![h0_row_max, 1.0],
+            y_re: vec![],
+            y_im: vec![],
+            s_ref: 0.0,
+            lookahead_m: 0.0,
+            bound: vec![bound, 0.0],
+            far: vec![0],
+            near: vec![1],
+            delta,
+            stale: false,
+            refreshed: false,
+            stats: ReachStats::default(),
+        }
+    }
+
+    #[test]
+    fn the_check_after_the_solve_takes_the_forces_own_displacement_at_a_far_point() {
+        // ḡ = −1.5 mm + ρδ (0.2 mm) + max|H₀_ij| ΣF: clear at 5 kN (+0.5 mm → −0.8 mm), not at
+        // 15 kN (+1.5 mm → +0.2 mm). Point 1 is near: its own bound does not count.
+        let r = one_far_point(-1.5e-3, 2.0, 1e-7, 1e-4);
+        assert!(r.confirms(&[0.0, 5000.0]), "5 kN: ḡ = -0.8 mm should confirm");
+        assert!(!r.confirms(&[0.0, 15000.0]), "15 kN: ḡ = +0.2 mm should not confirm");
+        // A refreshed step computed every point: nothing to confirm.
+        let mut r = r;
+        r.refreshed = true;
+        assert!(r.confirms(&[0.0, 15000.0]), "a refresh has no far point to check");
+    }
+}
