@@ -55,6 +55,18 @@ fn main() {
         if let Some(c) = &t.cost {
             println!("  {}", c.line(t.cpu_s / t.steps as f64 * 1e9));
         }
+        if path == "modal" && !every_point_only() {
+            // The same case with the reach's oracle: every point at every step.
+            let e = timed_run_with(&sets, true);
+            println!(
+                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps; every point at every step: {:.3} s CPU, real-time factor {:.1} (CPU), {:.0} ns/step",
+                100.0 * t.skipped,
+                100.0 * t.refreshed,
+                e.cpu_s,
+                e.simulated_s / e.cpu_s,
+                e.cpu_s / e.steps as f64 * 1e9
+            );
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
     // The default scenario with friction and road normals, and with a free wheel, against
@@ -130,7 +142,7 @@ fn bench_3d(path: &str, quick: bool) {
             format!("duration_s={duration}"),
             format!("sample_rate_hz={rate}"),
             format!("contact.patch=[{nc}, {nl}]"),
-            "contact.stiffness_n_per_m=2e6".into(),
+            "contact.stiffness_n_per_m=4e5".into(),
             "contact.footprint_half_width_m=0.004".into(),
             "load_n=3000.0".into(),
             "damping={ kind = \"modal\", ratio = 0.02 }".into(),
@@ -143,6 +155,16 @@ fn bench_3d(path: &str, quick: bool) {
             t.simulated_s / t.cpu_s,
             1e6 * t.cpu_s / t.steps as f64
         );
+        if !every_point_only() {
+            let e = timed_run_with(&sets, true);
+            println!(
+                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps; every point at every step: real-time factor {:.2} (CPU), {:.1} µs CPU per step",
+                100.0 * t.skipped,
+                100.0 * t.refreshed,
+                e.simulated_s / e.cpu_s,
+                1e6 * e.cpu_s / e.steps as f64
+            );
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
@@ -150,6 +172,10 @@ fn bench_3d(path: &str, quick: bool) {
 /// What one timed case measured.
 struct Timing {
     cost: Option<CostModel>,
+    /// The share of point-steps whose response and road query the reach skipped.
+    skipped: f64,
+    /// The share of steps that refreshed the reach (computed every point).
+    refreshed: f64,
     points: usize,
     rate_hz: f64,
     steps: usize,
@@ -190,12 +216,14 @@ impl CostModel {
         let k = out.newton_total as f64 / steps;
         let rows = 9.0 + sim.probe_labels.len() as f64;
         let cells = (sim.points.spacing_m / sim.road.spacing_m()).ceil() + 1.0;
+        // The points whose response and road the step computes (all but those the reach skips).
+        let near = nc - out.reach.map_or(0.0, |r| r.skipped as f64 / steps);
         CostModel {
-            response: 2.0 * d * nc * n,
+            response: 2.0 * d * near * n,
             update: 4.0 * n + 2.0 * n * d * na,
             outputs: rows * (2.0 * n + na),
             newton: k * (nc * na + 2.0 * na * na) + na * na * na / 3.0,
-            road: nc * cells,
+            road: near * cells,
         }
     }
 
@@ -216,16 +244,34 @@ impl CostModel {
 }
 
 fn timed_run(sets: &[String]) -> Timing {
+    timed_run_with(sets, every_point_only())
+}
+
+/// `ROLLTYRE_BENCH_EVERY_POINT=1`: every case runs the reach's oracle only (every point at
+/// every step), and the comparison lines are left out (e.g. to count instructions of each
+/// under `valgrind --tool=callgrind`, one process per variant).
+fn every_point_only() -> bool {
+    std::env::var("ROLLTYRE_BENCH_EVERY_POINT").is_ok_and(|v| v == "1")
+}
+
+/// [`timed_run`], with `every_point` the step's oracle that computes the response and the road
+/// at every patch point (no reach, contact/reach.rs).
+fn timed_run_with(sets: &[String], every_point: bool) -> Timing {
     let sc = Scenario::default_with(sets).unwrap();
     let t0 = std::time::Instant::now();
-    let sim = Simulation::prepare(sc).unwrap();
+    let mut sim = Simulation::prepare(sc).unwrap();
+    sim.every_point = every_point;
     let prepare_s = t0.elapsed().as_secs_f64();
     let c0 = thread_cpu_s();
     let out = sim.run(None, |_| {}).unwrap();
     let cpu_s = thread_cpu_s() - c0;
     let steps = out.records.len();
     let cost = (sim.green.is_none() && sim.brush.is_none()).then(|| CostModel::of(&sim, &out));
+    let skipped = out.reach.map_or(0.0, |r| r.skipped as f64 / r.point_steps.max(1) as f64);
+    let refreshed = out.reach.map_or(0.0, |r| r.refreshes as f64 / steps.max(1) as f64);
     Timing {
+        skipped,
+        refreshed,
         cost,
         points: sim.points.len(),
         rate_hz: 1.0 / sim.dt_s,
