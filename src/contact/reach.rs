@@ -17,8 +17,9 @@
 //! ḡ_i^n = R_i − h_hub − Y_i − r_i^m + ‖c_i‖₂ δ_n,   δ_n = ‖y^n − y^m‖₂ (2n flops per step).
 //! ```
 //!
-//! A point unloaded at the refresh whose `ḡ_i ≤ −MARGIN_M` is *far*: the step skips its response
-//! and its road query and gives the solve the gap −∞ (out of contact). After the solve, the
+//! A point unloaded at the refresh whose `ḡ_i ≤ −(MARGIN_M + ROOM_M)` then is *far* while its
+//! `ḡ_i ≤ −MARGIN_M` (a refresh when not): the step skips its response and its road query
+//! and gives the solve the gap −∞ (out of contact). After the solve, the
 //! forces' own displacement there, `|(H₀F)_i| ≤ max_j |H₀_ij| ΣF`, is checked to keep it clear
 //! ([`Reach::confirms`]); where any bound fails, the step is done again with every point (a
 //! refresh). The solve then meets the same system as the full step (a far point is out of
