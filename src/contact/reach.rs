@@ -71,7 +71,7 @@ pub struct Reach {
     near: Vec<usize>,
     /// δ of this step (0 at a refresh).
     delta: f64,
-    /// No refresh yet (or the last one is void).
+    /// No refresh yet.
     stale: bool,
     /// This step refreshed: every gap is the full step's, none is −∞.
     refreshed: bool,
@@ -152,12 +152,14 @@ impl Reach {
         self.near.clear();
         let (hl, hw) = (sim.half_length_m.abs(), sc.contact.footprint_half_width_m.abs());
         for i in 0..r.len() {
+            // The gap, in the full step's order of operations (its bits), and its bound with the
+            // ceiling in place of the road.
             g[i] = sim.road_under_point(i, s_hub) - hub - pts.y_m[i] - r[i];
             let (s, z) = (s_hub + pts.x_m[i], sc.road_offset_m + pts.z_m[i]);
             let ceiling = sim.road.geometry.height_ceiling_m(s - hl, s + hl + self.lookahead_m, z - hw, z + hw);
-            match ceiling {
-                Some(c) if f_prev[i] == 0.0 && c - hub - pts.y_m[i] - r[i] <= -MARGIN_M - ROOM_M => {
-                    self.bound[i] = c - hub - pts.y_m[i] - r[i];
+            match ceiling.map(|c| c - hub - pts.y_m[i] - r[i]) {
+                Some(bound) if f_prev[i] == 0.0 && bound <= -MARGIN_M - ROOM_M => {
+                    self.bound[i] = bound;
                     self.far.push(i);
                 }
                 _ => self.near.push(i),
