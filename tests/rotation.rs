@@ -233,3 +233,37 @@ fn bad_input_gives_one_clear_line_and_exit_code_2() {
         }
     }
 }
+
+/// At rest the modes do not couple, and `RotatingModel::eigen` solves each mode's 2 × 2
+/// block in closed form: its roots are the general solver's (`eigenvalues`, a Schur
+/// iteration), and its vectors satisfy `A v = λ v` of the unbalanced state matrix.
+#[test]
+fn at_rest_the_closed_form_roots_match_the_general_solver_and_their_vectors_are_exact() {
+    let base = load_model("ring-fe-foundation").unwrap();
+    let model = RotatingModel::new(&base, Formulation::Inertial, &base.damping, DerivativeMethod::Auto).unwrap();
+    let e = model.eigen(0.0).unwrap();
+    let general = model.eigenvalues(0.0).unwrap();
+    let key = |v: &c64| (v.im, v.re);
+    let mut ours = e.values.clone();
+    let mut theirs = general.clone();
+    ours.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    theirs.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap());
+    let scale = theirs.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    for (a, b) in ours.iter().zip(&theirs) {
+        assert!((a - b).norm() <= 1e-10 * scale, "root {a} (closed form) vs {b} (general solver)");
+    }
+    let a = model.state_matrix(0.0);
+    let n = a.nrows();
+    for (k, lam) in e.values.iter().enumerate() {
+        let (mut r, mut v2) = (0.0, 0.0);
+        for i in 0..n {
+            let av: c64 = (0..n).map(|j| e.vectors[(j, k)] * a[(i, j)]).sum();
+            r += (av - lam * e.vectors[(i, k)]).norm_sqr();
+            v2 += e.vectors[(i, k)].norm_sqr();
+        }
+        assert!(r.sqrt() <= 1e-12 * lam.norm() * v2.sqrt(), "root {k} ({lam}): ‖Av − λv‖ = {:e} of ‖v‖ {:e}", r.sqrt(), v2.sqrt());
+    }
+    // Spinning, the modes couple and the general solver takes over.
+    let spinning = model.eigen(-10.0).unwrap();
+    assert!(spinning.values.iter().zip(&e.values).any(|(a, b)| a != b));
+}

@@ -132,7 +132,15 @@ impl RotatingModel {
 
     /// Eigenvalues and eigenvectors of A(Ω) (computed on the balanced matrix; the vectors are
     /// returned for the state x = [η; η̇]).
+    ///
+    /// Where the modes do not couple (C(Ω) and K(Ω) diagonal: at rest, Ω = 0), each mode's
+    /// 2 × 2 block is solved in closed form instead. The general solver is accurate there only
+    /// to ~1e-6: a uniform ring's cos and sin modes are equal pairs at rest, and a
+    /// non-symmetric solver's eigenvectors of a (nearly) repeated root are ill-determined.
     pub fn eigen(&self, omega: f64) -> Result<StateEigen, RotationError> {
+        if let Some(e) = self.uncoupled_eigen(omega) {
+            return Ok(e);
+        }
         let a = self.balanced_state_matrix(omega);
         if !crate::linalg::all_finite(a.as_ref()) {
             return Err(RotationError::Eigen { omega_rad_per_s: omega });
@@ -148,6 +156,47 @@ impl RotatingModel {
         let u = e.U();
         let vectors = Mat::from_fn(n, n, |i, j| if i < m { u[(i, j)] / w[i] } else { u[(i, j)] });
         Ok(StateEigen { values, vectors })
+    }
+
+    /// The eigen-decomposition mode by mode when C(Ω) and K(Ω) are exactly diagonal: the
+    /// roots of `λ² + c_k λ + k_k = 0`, each with the state vector `[e_k; λ e_k]` scaled to
+    /// unit norm in the balanced state (as the general solver's). `None` where modes couple,
+    /// or a block is not finite.
+    fn uncoupled_eigen(&self, omega: f64) -> Option<StateEigen> {
+        let m = self.m();
+        let mm = self.matrices(omega);
+        let off_diagonal_zero = |a: &Mat<f64>| (0..m).all(|j| (0..m).all(|i| i == j || a[(i, j)] == 0.0));
+        if !(off_diagonal_zero(&mm.C) && off_diagonal_zero(&mm.K)) {
+            return None;
+        }
+        let w = self.balance();
+        let mut values = Vec::with_capacity(2 * m);
+        let mut vectors = Mat::<c64>::zeros(2 * m, 2 * m);
+        for k in 0..m {
+            let (c, kk) = (mm.C[(k, k)], mm.K[(k, k)]);
+            if !(c.is_finite() && kk.is_finite()) {
+                return None;
+            }
+            let disc = 0.25 * c * c - kk;
+            let roots = if disc < 0.0 {
+                let im = (-disc).sqrt();
+                [c64::new(-0.5 * c, im), c64::new(-0.5 * c, -im)]
+            } else {
+                // Real roots, the larger in magnitude without cancellation, the other from
+                // their product k_k.
+                let big = -0.5 * c - (0.5 * c).signum() * disc.sqrt();
+                let small = if big != 0.0 { kk / big } else { 0.0 };
+                [c64::new(big, 0.0), c64::new(small, 0.0)]
+            };
+            for (r, lam) in roots.into_iter().enumerate() {
+                let col = 2 * k + r;
+                let norm = (w[k] * w[k] + lam.norm_sqr()).sqrt();
+                vectors[(k, col)] = c64::new(1.0 / norm, 0.0);
+                vectors[(m + k, col)] = lam / norm;
+                values.push(lam);
+            }
+        }
+        Some(StateEigen { values, vectors })
     }
 
     /// Eigenvalues of A(Ω) only (balanced, as [`RotatingModel::eigen`]).
