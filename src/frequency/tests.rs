@@ -125,8 +125,17 @@ fn single_mode_receptance_equals_sdof_closed_form() {
     let kg = base.prestress.as_ref().map_or(0.0, |p| p.kg1[(0, 0)]);
     let damping = Damping::Modal { ratio: 0.03 };
     let model = RotatingModel::new(&base, Formulation::Inertial, &damping, DerivativeMethod::Auto).unwrap();
-    let p = [Probe::along(&base, 150, Direction::Radial).unwrap(), Probe::along(&base, 120, Direction::Tangential).unwrap()];
+    // The probes where the mode moves most radially and tangentially (the uniform ring's
+    // modes are pure cos wθ or sin wθ shapes, with nodes where a fixed probe could see 0).
+    let strongest = |dir: Direction| {
+        (0..base.lines[0].nodes.len())
+            .map(|node| Probe::along(&base, node, dir).unwrap())
+            .max_by(|a, b| probe_rows(&base, std::slice::from_ref(a))[(0, 0)].abs().total_cmp(&probe_rows(&base, std::slice::from_ref(b))[(0, 0)].abs()))
+            .unwrap()
+    };
+    let p = [strongest(Direction::Radial), strongest(Direction::Tangential)];
     let rows = probe_rows(&base, &p);
+    assert!(rows[(0, 0)].abs() > 1e-3 && rows[(1, 0)].abs() > 1e-3, "the probes see the mode: {:?}", [rows[(0, 0)], rows[(1, 0)]]);
     let wk = base.omega_rad_per_s[0];
     let zeta = 0.03;
     for omega in [0.0, -80.0] {

@@ -20,6 +20,7 @@ mod model_file;
 pub mod ranges;
 pub mod residual;
 pub mod ring_analytic;
+mod ring_cyclic;
 pub mod ring_fe;
 mod sparse;
 

@@ -13,7 +13,8 @@
 //! The foundation (the classic ring-on-elastic-foundation tyre model) ties every node to the
 //! rigid hub with a radial and a tangential spring of `k_r ℓ_i` and `k_t ℓ_i`, `ℓ_i` the node's
 //! tributary arc length; `k_r`, `k_t` are stiffness per unit circumference (N/m²).
-//! The modes come from the generalised symmetric eigenproblem `K φ = ω² M φ`.
+//! The modes come from the generalised symmetric eigenproblem `K φ = ω² M φ`: for a uniform
+//! ring by its cyclic symmetry ([`super::ring_cyclic`]), for a graded one by the dense solve.
 //!
 //! **Centrifugal prestress** ([`geometric_stiffness_per_rad2`]). Spinning at Ω, the ring grows
 //! radially by `w = Ω² w₁`, `w₁ = ρAa / (EA/a² + k_r)` (radial equilibrium
@@ -368,13 +369,19 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
     })?;
     let mats = assemble(p);
     crate::interrupt::checkpoint("model");
-    let (vals, vecs) = crate::linalg::generalized_symmetric_eigen(mats.k.as_ref(), mats.m.as_ref())
-        .map_err(|source| ModalBaseError::Eigen { what: format!("FE ring '{name}'"), source })?;
+    let (k_csr, m_csr) = (CsrMatrix::from_dense(mats.k.as_ref()), CsrMatrix::from_dense(mats.m.as_ref()));
     let nm = p.modes;
     let n = p.elements;
     let ndof = 3 * n;
+    let eigen_error = |source| ModalBaseError::Eigen { what: format!("FE ring '{name}'"), source };
+    // A uniform ring by its cyclic symmetry; a graded one has none and takes the dense solve.
+    let (vals, phi) = if p.mesh_grading == 0.0 {
+        super::ring_cyclic::lowest_modes(&k_csr, &m_csr, &mats.theta, nm).map_err(eigen_error)?
+    } else {
+        let (vals, vecs) = crate::linalg::generalized_symmetric_eigen(mats.k.as_ref(), mats.m.as_ref()).map_err(eigen_error)?;
+        (vals, Mat::from_fn(ndof, nm, |i, j| vecs[(i, j)]))
+    };
     let omega: Vec<f64> = vals[..nm].iter().map(|&l| l.max(0.0).sqrt()).collect();
-    let phi = Mat::from_fn(ndof, nm, |i, j| vecs[(i, j)]);
     let a = p.radius_m;
     let nodes: Vec<[f64; 3]> = mats.theta.iter().map(|t| [a * t.cos(), a * t.sin(), 0.0]).collect();
     let dofs: Vec<Dof> = (0..n)
@@ -407,8 +414,9 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
     });
     let prestress = {
         let (kg, kf) = geometric_stiffness_per_rad2(p);
-        let kg1 = phi.transpose() * &(&kg * &phi);
-        let kf_phi = &kf * &phi;
+        // Both are banded (neighbouring nodes): sparse products.
+        let kg1 = phi.transpose() * CsrMatrix::from_dense(kg.as_ref()).mul_mat(phi.as_ref());
+        let kf_phi = CsrMatrix::from_dense(kf.as_ref()).mul_mat(phi.as_ref());
         let w1 = p.radius_growth_per_rad2();
         let rim_kg1 = Mat::from_fn(6, nm, |row, k| {
             (0..n)
@@ -460,8 +468,8 @@ pub fn build(name: &str, p: &RingFeParams, damping: Damping) -> Result<ModalBase
         lines: vec![CircLine { nodes: (0..n).collect(), theta_rad: mats.theta.clone() }],
         omega_rad_per_s: omega,
         phi,
-        mass: CsrMatrix::from_dense(mats.m.as_ref()),
-        stiffness: Some(CsrMatrix::from_dense(mats.k.as_ref())),
+        mass: m_csr,
+        stiffness: Some(k_csr),
         contact,
         rim_reaction,
         rolling_radius_m: p.radius_m,
