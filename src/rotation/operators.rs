@@ -82,15 +82,15 @@ pub fn apply_g(
             if rows.iter().all(|r| r.is_none()) {
                 continue;
             }
-            for col in 0..m {
-                let vals: Vec<f64> = rows.iter().map(|r| r.map(|r| x[(r, col)]).unwrap_or(0.0)).collect();
-                for j in 0..nl {
-                    if let Some(r) = rows[j] {
-                        let mut s = 0.0;
-                        for l in 0..nl {
-                            s += d[(j, l)] * vals[l];
-                        }
-                        out[(r, col)] = s;
+            // Gather this kind's values along the line (0 where a node lacks the DOF), one
+            // product with the derivative matrix for all columns, scatter back.
+            let gathered = Mat::<f64>::from_fn(nl, m, |l, col| rows[l].map(|r| x[(r, col)]).unwrap_or(0.0));
+            let mut derived = Mat::<f64>::zeros(nl, m);
+            faer::linalg::matmul::matmul(derived.as_mut(), faer::Accum::Replace, d.as_ref(), gathered.as_ref(), 1.0, faer::Par::Seq);
+            for (j, r) in rows.iter().enumerate() {
+                if let Some(r) = *r {
+                    for col in 0..m {
+                        out[(r, col)] = derived[(j, col)];
                     }
                 }
             }
