@@ -163,6 +163,9 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
         }
         b.build().map_err(|e| Error::Usage(format!("--jobs: {e}")))?
     };
+    // The runs are the parallelism: faer's own threads inside each run's dense products
+    // would only contend with the other runs for the cores (they spin while they wait).
+    faer::set_global_parallelism(faer::Par::Seq);
     // What the runs share (the tyre, its rotating model, each road) is built once.
     let scenarios: Vec<crate::scenario::Scenario> = todo.iter().map(|&k| cases[k].scenario.clone()).collect();
     let prepared: Vec<Result<Simulation, (String, Error)>> =
