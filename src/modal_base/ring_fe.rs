@@ -14,7 +14,7 @@
 //! rigid hub with a radial and a tangential spring of `k_r ℓ_i` and `k_t ℓ_i`, `ℓ_i` the node's
 //! tributary arc length; `k_r`, `k_t` are stiffness per unit circumference (N/m²).
 //! The modes come from the generalised symmetric eigenproblem `K φ = ω² M φ`: for a uniform
-//! ring by its cyclic symmetry ([`super::ring_cyclic`]), for a graded one by the dense solve.
+//! ring by its cyclic symmetry (`modal_base/ring_cyclic.rs`), for a graded one by the dense solve.
 //!
 //! **Centrifugal prestress** ([`geometric_stiffness_per_rad2`]). Spinning at Ω, the ring grows
 //! radially by `w = Ω² w₁`, `w₁ = ρAa / (EA/a² + k_r)` (radial equilibrium
