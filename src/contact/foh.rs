@@ -106,18 +106,37 @@ impl OutputRows {
     /// As [`OutputRows::eval`], for the rows `r` with `pick(r)` only (the others untouched).
     pub fn eval_where(&self, y: &StepState, f: &[f64], out: &mut [f64], pick: impl Fn(usize) -> bool) {
         for r in 0..self.a.rows {
-            if !pick(r) {
-                continue;
+            if pick(r) {
+                let (ar, ai) = self.a.row(r);
+                out[r] = kernels::re_dot(ar, ai, &y.re, &y.im);
             }
-            let (ar, ai) = self.a.row(r);
-            let mut s = kernels::re_dot(ar, ai, &y.re, &y.im);
-            let af = &self.af[r * self.nc..(r + 1) * self.nc];
-            for i in 0..self.nc {
-                if f[i] != 0.0 {
-                    s += af[i] * f[i];
+        }
+        // The forces' part over the nonzero forces only (the loaded points), gathered a chunk
+        // of indices at a time on the stack, each row summed in ascending order as the full
+        // sum over all forces with the zeros skipped.
+        const CHUNK: usize = 128;
+        let mut nz = [0usize; CHUNK];
+        for (c0, chunk) in f[..self.nc].chunks(CHUNK).enumerate() {
+            let mut k = 0;
+            for (j, &fj) in chunk.iter().enumerate() {
+                if fj != 0.0 {
+                    nz[k] = c0 * CHUNK + j;
+                    k += 1;
                 }
             }
-            out[r] = s;
+            if k == 0 {
+                continue;
+            }
+            for r in 0..self.a.rows {
+                if pick(r) {
+                    let af = &self.af[r * self.nc..(r + 1) * self.nc];
+                    let mut s = out[r];
+                    for &j in &nz[..k] {
+                        s += af[j] * f[j];
+                    }
+                    out[r] = s;
+                }
+            }
         }
     }
 }

@@ -256,6 +256,17 @@ fn sorted_lines(theta: &[f64], line: &[usize]) -> Vec<Vec<usize>> {
 /// Where point i's material was one step earlier (`θ_i − ΩΔt`) on its line `members`
 /// (sorted by angle).
 fn upstream_on_line(theta: &[f64], members: &[usize], i: usize, omega_dt: f64) -> Upstream {
+    // The first window [θ_a, θ_b] of the sorted line that holds the target is the first whose
+    // upper end is not below it (a binary search: this runs for every point at every step of
+    // a free wheel); its lower end is then below the target, or is the line's first member.
+    let target = theta[i] - omega_dt;
+    let first = members[1..].partition_point(|&b| theta[b] < target);
+    upstream_from(theta, members, i, omega_dt, first)
+}
+
+/// [`upstream_on_line`] with the search for the window started at window `first` (0: the
+/// linear scan of the whole line, the binary search's oracle).
+fn upstream_from(theta: &[f64], members: &[usize], i: usize, omega_dt: f64, first: usize) -> Upstream {
     let target = theta[i] - omega_dt;
     let (lo, hi) = (members[0], members[members.len() - 1]);
     if omega_dt == 0.0 {
@@ -267,7 +278,7 @@ fn upstream_on_line(theta: &[f64], members: &[usize], i: usize, omega_dt: f64) -
     if target < theta[lo] {
         return Upstream::Outside { at: lo };
     }
-    for (k, p) in members.windows(2).enumerate() {
+    for (k, p) in members.windows(2).enumerate().skip(first) {
         let (a, b) = (p[0], p[1]);
         if target >= theta[a] && target <= theta[b] {
             let w = if theta[b] > theta[a] { (target - theta[a]) / (theta[b] - theta[a]) } else { 0.0 };
@@ -691,5 +702,25 @@ mod tests {
             }
         }
         assert!(interior >= 10, "only {interior} interior cases");
+    }
+
+    #[test]
+    fn the_binary_search_finds_the_window_the_linear_scan_finds() {
+        // A line with a repeated angle and targets on the nodes themselves, between them and
+        // outside: the window (and so the stencil) must be the scan's, to the bit.
+        let theta = [0.31, -0.2, 0.0, 0.12, -0.07, 0.2, -0.33, 0.12, 0.05];
+        let sorted = sorted_lines(&theta, &[0; 9]);
+        let mut cases = 0;
+        for (i, &th) in theta.iter().enumerate() {
+            let mut shifts: Vec<f64> = theta.iter().map(|&t| th - t).collect();
+            shifts.extend([0.013, -0.021, 0.05, 0.7, -0.7, 1e-15]);
+            for omega_dt in shifts {
+                let got = upstream_on_line(&theta, &sorted[i], i, omega_dt);
+                let expected = upstream_from(&theta, &sorted[i], i, omega_dt, 0);
+                assert_eq!(format!("{got:?}"), format!("{expected:?}"), "point {i}, ΩΔt {omega_dt}");
+                cases += 1;
+            }
+        }
+        assert_eq!(cases, 9 * 15);
     }
 }

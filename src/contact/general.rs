@@ -17,7 +17,7 @@
 use super::friction::{Brush, BrushStats};
 use super::guards;
 use super::newton::{Newton, NewtonStats};
-use super::normal::{apply, smoothed_slopes, Frame, BLOCK};
+use super::normal::{apply, apply_on, smoothed_slopes, Frame, BLOCK};
 use crate::scenario::params::NormalMode;
 use super::simulate::Simulation;
 use super::ContactError;
@@ -206,6 +206,14 @@ impl General {
         if let Some(br) = self.brush.as_mut() {
             br.predict(&self.rb);
         }
+        // The points that can touch lie in this range: the displacements the outer iterations
+        // need (γ, the brush's offsets) and Newton's overlaps are summed over it alone. Beyond
+        // it the forces are 0 and stay 0, so the solution is the same to the bit.
+        let near = match (self.candidate.iter().position(|&c| c), self.candidate.iter().rposition(|&c| c)) {
+            (Some(a), Some(b)) => a..b + 1,
+            _ => 0..0,
+        };
+        let dirs = self.dirs;
         let max_outer = sc.contact.friction.max_iter;
         let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
         let mut prev_delta = f64::INFINITY;
@@ -216,7 +224,7 @@ impl General {
                 let ft = std::mem::take(&mut self.ft);
                 self.assemble(nc, None, Some(&ft[..]));
                 self.ft = ft;
-                apply(h0, &self.fcart, &mut self.ucart);
+                apply_on(h0, &self.fcart, &mut self.ucart, dirs, nc, near.clone());
             } else {
                 self.ucart.iter_mut().for_each(|v| *v = 0.0);
             }
@@ -226,10 +234,7 @@ impl General {
                 let ru = [self.rc[i][0] + u[0], self.rc[i][1] + u[1], self.rc[i][2] + u[2]];
                 self.gamma[i] = self.gv[i] * fr.n[1] - (fr.n[0] * ru[0] + fr.n[1] * ru[1] + fr.n[2] * ru[2]);
             }
-            let st = match &sim.laws {
-                Some(l) => newton.solve_each(l, &self.gamma, &self.nmat, f),
-                None => newton.solve(&sim.law, &self.gamma, &self.nmat, f),
-            };
+            let st = newton.solve_on(&sim.law, sim.laws.as_deref(), &self.gamma, &self.nmat, f, near.clone());
             guards::check_solve(&st, t_s, step)?;
             total.iterations += st.iterations;
             total.residual_n = total.residual_n.max(st.residual_n);
@@ -238,7 +243,7 @@ impl General {
             }
             // Tangential: the normal forces' tangential displacement, then stick/slip.
             self.assemble(nc, Some(&*f), None);
-            apply(h0, &self.fcart, &mut self.ucart);
+            apply_on(h0, &self.fcart, &mut self.ucart, dirs, nc, near.clone());
             for i in 0..nc {
                 let u = self.cart(&self.ucart, nc, i);
                 for c in 0..self.nt {

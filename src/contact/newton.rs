@@ -69,14 +69,29 @@ impl Newton {
     /// identity, so the Newton step there is `ΔF_I = −R_I` and only the active block is
     /// factorised: `J_AA ΔF_A = −R_A − J_AI ΔF_I` (the same step as the full system's).
     pub fn solve(&mut self, law: &PenaltyLaw, g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
-        self.solve_by(|_| law, law.is_linear(), g, h0, f)
+        self.solve_by(|_| law, law.is_linear(), g, h0, f, 0..g.len())
     }
 
     /// [`Newton::solve`] with a law per point (`laws[i]`, e.g. a penalty per unit area times
     /// each point's tributary area).
     pub fn solve_each(&mut self, laws: &[PenaltyLaw], g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
         let linear = laws.iter().all(|l| l.is_linear());
-        self.solve_by(|i| &laws[i], linear, g, h0, f)
+        self.solve_by(|i| &laws[i], linear, g, h0, f, 0..g.len())
+    }
+
+    /// [`Newton::solve`] (with a law per point if `laws` is given) where only the points
+    /// `rows` can touch: the others' overlap is taken as their gap `g` (the forces' own
+    /// displacement is left out), so the caller must know them clear of the road by more than
+    /// that displacement, as the general solve's points beyond its candidate margin are. The
+    /// forces are then those of the full solve, to the bit.
+    pub fn solve_on(&mut self, law: &PenaltyLaw, laws: Option<&[PenaltyLaw]>, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
+        match laws {
+            Some(l) => {
+                let linear = l.iter().all(|l| l.is_linear());
+                self.solve_by(|i| &l[i], linear, g, h0, f, rows)
+            }
+            None => self.solve_by(|_| law, law.is_linear(), g, h0, f, rows),
+        }
     }
 
     /// Forget the cached factorisations (the compliance `h0` changed, e.g. with the normals).
@@ -85,15 +100,16 @@ impl Newton {
     }
 
     #[inline(always)]
-    fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64]) -> NewtonStats {
+    fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         let n = g.len();
         let mut it = 0;
         loop {
-            // δ = g − H₀F (over the columns of the loaded points), R = F − p(δ).
+            // δ = g − H₀F (over the columns of the loaded points, on the rows that can touch),
+            // R = F − p(δ).
             self.delta.copy_from_slice(&g[..n]);
             for (j, &fj) in f.iter().enumerate().take(n) {
                 if fj != 0.0 {
-                    for (d, h) in self.delta.iter_mut().zip(h0.col_as_slice(j)) {
+                    for (d, h) in self.delta[rows.clone()].iter_mut().zip(&h0.col_as_slice(j)[rows.clone()]) {
                         *d -= h * fj;
                     }
                 }

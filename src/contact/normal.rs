@@ -112,11 +112,22 @@ pub fn quad(x: &[f64; 3], b: &[[f64; 3]; 3], y: &[f64; 3]) -> f64 {
 
 /// `out = H₀ f` for the Cartesian force vector `f` (D·Nc), skipping zero forces.
 pub fn apply(h0: &Mat<f64>, f: &[f64], out: &mut [f64]) {
+    let nc = f.len();
+    apply_on(h0, f, out, 1, nc, 0..nc);
+}
+
+/// [`apply`] at the points `points` only: the rows `b·Nc + i` of each of the `dirs` blocks
+/// for `i` in `points`, each summed in [`apply`]'s order (so to the bit); the other rows are 0.
+pub fn apply_on(h0: &Mat<f64>, f: &[f64], out: &mut [f64], dirs: usize, nc: usize, points: std::ops::Range<usize>) {
     out.iter_mut().for_each(|v| *v = 0.0);
     for (j, &fj) in f.iter().enumerate() {
         if fj != 0.0 {
-            for (o, h) in out.iter_mut().zip(h0.col_as_slice(j)) {
-                *o += h * fj;
+            let col = h0.col_as_slice(j);
+            for b in 0..dirs {
+                let r = b * nc + points.start..b * nc + points.end;
+                for (o, h) in out[r.clone()].iter_mut().zip(&col[r]) {
+                    *o += h * fj;
+                }
             }
         }
     }
