@@ -17,7 +17,8 @@
 use super::friction::{Brush, BrushStats};
 use super::guards;
 use super::newton::{Newton, NewtonStats};
-use super::normal::{apply, apply_on, smoothed_slopes, Frame, BLOCK};
+use super::normal::{smoothed_slopes, Frame, BLOCK};
+use super::projection::Compliances;
 use crate::scenario::params::NormalMode;
 use super::simulate::Simulation;
 use super::ContactError;
@@ -34,9 +35,12 @@ pub struct General {
     pub nt: usize,
     pub frames: Vec<Frame>,
     frames_set: bool,
-    /// `N` (Nc × Nc) and `T` ((nt·Nc)², row-major).
-    nmat: Mat<f64>,
-    tmat: Vec<f64>,
+    /// `N`, `T` and the cross compliances `NT`, `TN` along the frames.
+    comp: Compliances,
+    /// `NT F_t` (Nc), scratch.
+    un: Vec<f64>,
+    /// The range of points that can touch in this step (from the candidates).
+    near: std::ops::Range<usize>,
     gv: Vec<f64>,
     gamma: Vec<f64>,
     pub rc: Vec<[f64; 3]>,
@@ -74,8 +78,9 @@ impl General {
             nt,
             frames: vec![Frame::LEVEL; nc],
             frames_set: false,
-            nmat: Mat::zeros(nc, nc),
-            tmat: vec![0.0; nt * nc * nt * nc],
+            comp: Compliances::new(nc, nt, dirs),
+            un: vec![0.0; nc],
+            near: 0..nc,
             gv: vec![0.0; nc],
             gamma: vec![0.0; nc],
             rc: vec![[0.0; 3]; nc],
@@ -175,29 +180,19 @@ impl General {
                 self.frames_t[i] = fr.t;
             }
         }
+        // The points that can touch lie in this range: the displacements the outer iterations
+        // need (γ, the brush's offsets) and Newton's overlaps are summed over it alone. Beyond
+        // it the forces are 0 and stay 0.
+        let near = match (self.candidate.iter().position(|&c| c), self.candidate.iter().rposition(|&c| c)) {
+            (Some(a), Some(b)) => a..b + 1,
+            _ => 0..0,
+        };
+        self.near = near.clone();
         if changed {
             self.frames_set = true;
-            let nt = self.nt;
-            // The Cartesian axes the blocks hold (x, y; and z on 3D bases): the terms of the
-            // other axis are zero, and leaving them out keeps the sums' order and their bits.
-            let axes: &[usize] = if self.dirs == 3 { &[0, 1, 2] } else { &[0, 1] };
             self.cand.clear();
             self.cand.extend((0..nc).filter(|&i| self.candidate[i]));
-            for &j in &self.cand {
-                let fj = &self.frames[j];
-                let col = |a: usize| h0.col_as_slice(BLOCK[a] * nc + j);
-                let cols = [col(0), col(1), if self.dirs == 3 { col(2) } else { &[][..] }];
-                for &i in &self.cand {
-                    let b = block_on(&cols, axes, nc, i);
-                    let fi = &self.frames[i];
-                    self.nmat[(i, j)] = quad_on(axes, &fi.n, &b, &fj.n);
-                    for c in 0..nt {
-                        for e in 0..nt {
-                            self.tmat[(c * nc + i) * nt * nc + e * nc + j] = quad_on(axes, &fi.t[c], &b, &fj.t[e]);
-                        }
-                    }
-                }
-            }
+            self.comp.rebuild(h0, &self.frames, &self.cand, near.clone());
             newton.clear_cache();
             if let Some(br) = self.brush.as_mut() {
                 br.compliances_changed();
@@ -206,53 +201,28 @@ impl General {
         if let Some(br) = self.brush.as_mut() {
             br.predict(&self.rb);
         }
-        // The points that can touch lie in this range: the displacements the outer iterations
-        // need (γ, the brush's offsets) and Newton's overlaps are summed over it alone. Beyond
-        // it the forces are 0 and stay 0, so the solution is the same to the bit.
-        let near = match (self.candidate.iter().position(|&c| c), self.candidate.iter().rposition(|&c| c)) {
-            (Some(a), Some(b)) => a..b + 1,
-            _ => 0..0,
-        };
-        let dirs = self.dirs;
         let max_outer = sc.contact.friction.max_iter;
         let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
         let mut prev_delta = f64::INFINITY;
         for outer in 0..max_outer {
-            // Normal: γ with the tangential forces' displacement.
-            let has_ft = self.brush.is_some() && self.ft.iter().any(|v| *v != 0.0);
-            if has_ft {
-                let ft = std::mem::take(&mut self.ft);
-                self.assemble(nc, None, Some(&ft[..]));
-                self.ft = ft;
-                apply_on(h0, &self.fcart, &mut self.ucart, dirs, nc, near.clone());
-            } else {
-                self.ucart.iter_mut().for_each(|v| *v = 0.0);
-            }
+            // Normal: γ with the tangential forces' displacement along the normals, `NT F_t`.
+            cross_offsets(&self.comp.nt, &self.ft, nc, 1, near.clone(), &mut self.un);
             for i in 0..nc {
                 let fr = &self.frames[i];
-                let u = self.cart(&self.ucart, nc, i);
-                let ru = [self.rc[i][0] + u[0], self.rc[i][1] + u[1], self.rc[i][2] + u[2]];
-                self.gamma[i] = self.gv[i] * fr.n[1] - (fr.n[0] * ru[0] + fr.n[1] * ru[1] + fr.n[2] * ru[2]);
+                let ru = self.rc[i];
+                self.gamma[i] = self.gv[i] * fr.n[1] - (fr.n[0] * ru[0] + fr.n[1] * ru[1] + fr.n[2] * ru[2]) - self.un[i];
             }
-            let st = newton.solve_on(&sim.law, sim.laws.as_deref(), &self.gamma, &self.nmat, f, near.clone());
+            let st = newton.solve_on(&sim.law, sim.laws.as_deref(), &self.gamma, &self.comp.n, f, near.clone());
             guards::check_solve(&st, t_s, step)?;
             total.iterations += st.iterations;
             total.residual_n = total.residual_n.max(st.residual_n);
             if self.brush.is_none() {
                 break;
             }
-            // Tangential: the normal forces' tangential displacement, then stick/slip.
-            self.assemble(nc, Some(&*f), None);
-            apply_on(h0, &self.fcart, &mut self.ucart, dirs, nc, near.clone());
-            for i in 0..nc {
-                let u = self.cart(&self.ucart, nc, i);
-                for c in 0..self.nt {
-                    let t = &self.frames[i].t[c];
-                    self.bn[c * nc + i] = t[0] * u[0] + t[1] * u[1] + t[2] * u[2];
-                }
-            }
+            // Tangential: the normal forces' tangential displacement `TN F_n`, then stick/slip.
+            cross_offsets(&self.comp.tn, f, nc, self.nt, near.clone(), &mut self.bn);
             let br = self.brush.as_mut().expect("friction");
-            let bs: BrushStats = br.solve(f, &self.frames_t, &self.tmat, &self.bn, &mut self.ft_new, max_outer);
+            let bs: BrushStats = br.solve(f, &self.frames_t, &self.comp.t, &self.bn, &mut self.ft_new, max_outer);
             if !bs.converged {
                 return Err(ContactError::Numerical(format!(
                     "t = {t_s:.6} s (step {step}): the stick/slip sets did not settle in {} iterations (contact.friction.max_iter)",
@@ -288,7 +258,10 @@ impl General {
         if self.brush.is_none() {
             return;
         }
-        apply(h0, &self.fcart, &mut self.ucart);
+        // The displacements at the points that could touch (0 beyond: those points are clear of
+        // the road by more than this step's forces can move them, and their `w` only enters a
+        // trial that meets no force).
+        offsets_on(|q| h0.col_as_slice(q), &self.fcart, nc, self.dirs, self.near.clone(), &mut self.ucart);
         for i in 0..nc {
             let h = self.cart(&self.ucart, nc, i);
             self.u_end[i] = [self.rb[i][0] + h[0], self.rb[i][1] + h[1], self.rb[i][2] + h[2]];
@@ -337,60 +310,24 @@ impl General {
     }
 }
 
-/// Point i's 3 × 3 compliance block to the point whose H₀ columns (one per axis) are `cols`:
-/// `b[a][c] = H₀[(BLOCK[a]·Nc + i, BLOCK[c]·Nc + j)]`, the response along a to a force along c,
-/// on the axes `axes` (0 elsewhere).
-#[inline]
-fn block_on(cols: &[&[f64]; 3], axes: &[usize], nc: usize, i: usize) -> [[f64; 3]; 3] {
-    let mut b = [[0.0; 3]; 3];
-    for &a in axes {
-        let r = BLOCK[a] * nc + i;
-        for &c in axes {
-            b[a][c] = cols[c][r];
-        }
-    }
-    b
+/// `out = X f` for a cross compliance `X` stored by columns of `blocks · Nc` rows (one column
+/// per force in `f`): the rows `b·Nc + i` of each block for `i` in `points`, over the nonzero
+/// forces in ascending order; the other rows are 0 (their points cannot touch).
+fn cross_offsets(x: &[f64], f: &[f64], nc: usize, blocks: usize, points: std::ops::Range<usize>, out: &mut [f64]) {
+    let rows = blocks * nc;
+    offsets_on(|q| &x[q * rows..(q + 1) * rows], f, nc, blocks, points, out)
 }
 
-/// `xᵀ b y` over the Cartesian axes `axes` only, in [`super::normal::quad`]'s order.
-#[inline]
-fn quad_on(axes: &[usize], x: &[f64; 3], b: &[[f64; 3]; 3], y: &[f64; 3]) -> f64 {
-    let mut s = 0.0;
-    for &a in axes {
-        for &c in axes {
-            s += x[a] * b[a][c] * y[c];
-        }
-    }
-    s
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use super::super::normal::{block, quad};
-
-    #[test]
-    fn the_compliance_on_the_blocks_axes_is_the_full_quadratic_form_bit_for_bit() {
-        // The rebuild of N and T gathers each block from H₀'s columns and sums over the axes a
-        // base's blocks hold; the full 3 × 3 form (normal::quad on normal::block, zeros for a
-        // missing axis) is its oracle.
-        let nc = 4;
-        for dirs in [2usize, 3] {
-            let h0 = Mat::from_fn(dirs * nc, dirs * nc, |r, c| ((r * 7 + c * 13) % 17) as f64 * 1.3e-7 - 9.1e-7 + (r as f64).sin() * 1e-8);
-            let axes: &[usize] = if dirs == 3 { &[0, 1, 2] } else { &[0, 1] };
-            let v = |k: f64| {
-                let z = if dirs == 3 { (0.7 * k).cos() * 0.2 } else { 0.0 };
-                [(1.1 * k).sin(), (0.3 * k).cos(), z]
-            };
-            for i in 0..nc {
-                for j in 0..nc {
-                    let full = block(&h0, nc, dirs, i, j);
-                    let col = |a: usize| h0.col_as_slice(BLOCK[a] * nc + j);
-                    let cols = [col(0), col(1), if dirs == 3 { col(2) } else { &[][..] }];
-                    let b = block_on(&cols, axes, nc, i);
-                    let (x, y) = (v(i as f64 + 0.5), v(j as f64 - 2.0));
-                    let (got, expected) = (quad_on(axes, &x, &b, &y), quad(&x, &full, &y));
-                    assert_eq!(got.to_bits(), expected.to_bits(), "dirs {dirs}, points {i}, {j}: got {got:e}, expected {expected:e}");
+/// [`cross_offsets`] with the matrix's columns given by `col` (e.g. H₀'s).
+fn offsets_on<'m>(col: impl Fn(usize) -> &'m [f64], f: &[f64], nc: usize, blocks: usize, points: std::ops::Range<usize>, out: &mut [f64]) {
+    out.iter_mut().for_each(|v| *v = 0.0);
+    for (q, &fq) in f.iter().enumerate() {
+        if fq != 0.0 {
+            let col = col(q);
+            for b in 0..blocks {
+                let r = b * nc + points.start..b * nc + points.end;
+                for (o, h) in out[r.clone()].iter_mut().zip(&col[r]) {
+                    *o += h * fq;
                 }
             }
         }

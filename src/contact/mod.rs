@@ -54,6 +54,7 @@ pub mod normal;
 pub mod patch_edge;
 mod points;
 pub mod preload;
+mod projection;
 mod prepare;
 pub mod reach;
 pub mod residual;

@@ -30,10 +30,11 @@
 //!
 //! **Compliance blocks.** With the forces in Cartesian blocks `[F_y; F_x; F_z]` (Nc each), the
 //! instantaneous compliance H₀ has 3 × 3 blocks per pair of points; the normal problem uses
-//! `N_ij = n_iᵀ H₀[i, j] n_j`, the friction `T_(c,i),(e,j) = t_icᵀ H₀[i, j] t_je`.
+//! `N_ij = n_iᵀ H₀[i, j] n_j`, the friction `T_(c,i),(e,j) = t_icᵀ H₀[i, j] t_je`, and the
+//! two couple through `n_iᵀ H₀[i, j] t_je` and `t_icᵀ H₀[i, j] n_j` (built in
+//! `contact/projection.rs`).
 
 use crate::road::{FootprintMode, Road};
-use faer::Mat;
 
 /// Direction block of each e1 component (x, y, z) in the force vector `[F_y; F_x; F_z]`.
 pub const BLOCK: [usize; 3] = [1, 0, 2];
@@ -77,58 +78,4 @@ pub fn smoothed_slopes(road: &Road, s: f64, z: f64, hl: f64, hw: f64, fhl: f64, 
     let a = (h(s + hl, z) - h(s - hl, z)) / (2.0 * hl);
     let b = if road.is_3d() && hw > 0.0 { (h(s, z + hw) - h(s, z - hw)) / (2.0 * hw) } else { 0.0 };
     (a, b)
-}
-
-/// The 3 × 3 Cartesian block `H₀[i, j]` (e1 components; zero for absent directions).
-#[inline]
-pub fn block(h0: &Mat<f64>, nc: usize, dirs: usize, i: usize, j: usize) -> [[f64; 3]; 3] {
-    let mut b = [[0.0; 3]; 3];
-    for a in 0..3 {
-        let ba = BLOCK[a];
-        if ba >= dirs {
-            continue;
-        }
-        for c in 0..3 {
-            let bc = BLOCK[c];
-            if bc >= dirs {
-                continue;
-            }
-            b[a][c] = h0[(ba * nc + i, bc * nc + j)];
-        }
-    }
-    b
-}
-
-#[inline]
-pub fn quad(x: &[f64; 3], b: &[[f64; 3]; 3], y: &[f64; 3]) -> f64 {
-    let mut s = 0.0;
-    for a in 0..3 {
-        for c in 0..3 {
-            s += x[a] * b[a][c] * y[c];
-        }
-    }
-    s
-}
-
-/// `out = H₀ f` for the Cartesian force vector `f` (D·Nc), skipping zero forces.
-pub fn apply(h0: &Mat<f64>, f: &[f64], out: &mut [f64]) {
-    let nc = f.len();
-    apply_on(h0, f, out, 1, nc, 0..nc);
-}
-
-/// [`apply`] at the points `points` only: the rows `b·Nc + i` of each of the `dirs` blocks
-/// for `i` in `points`, each summed in [`apply`]'s order (so to the bit); the other rows are 0.
-pub fn apply_on(h0: &Mat<f64>, f: &[f64], out: &mut [f64], dirs: usize, nc: usize, points: std::ops::Range<usize>) {
-    out.iter_mut().for_each(|v| *v = 0.0);
-    for (j, &fj) in f.iter().enumerate() {
-        if fj != 0.0 {
-            let col = h0.col_as_slice(j);
-            for b in 0..dirs {
-                let r = b * nc + points.start..b * nc + points.end;
-                for (o, h) in out[r.clone()].iter_mut().zip(&col[r]) {
-                    *o += h * fj;
-                }
-            }
-        }
-    }
 }
