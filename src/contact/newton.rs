@@ -228,23 +228,31 @@ impl SmallLu {
     /// Factorise the matrix in place.
     pub fn factor(&mut self) {
         let n = self.n;
-        let a = &mut self.lu;
+        let a = &mut self.lu[..n * n];
         for k in 0..n {
-            let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs())).unwrap_or(k);
-            self.piv[k] = p;
-            if p != k {
-                for c in 0..n {
-                    a.swap(k * n + c, p * n + c);
+            // The pivot: the last of the rows with the largest |a_ik| (as `Iterator::max_by`).
+            let mut p = k;
+            let mut best = a[k * n + k].abs();
+            for i in k + 1..n {
+                let v = a[i * n + k].abs();
+                if v.total_cmp(&best).is_ge() {
+                    p = i;
+                    best = v;
                 }
             }
-            let piv = a[k * n + k];
-            for i in k + 1..n {
-                let l = a[i * n + k] / piv;
-                a[i * n + k] = l;
+            self.piv[k] = p;
+            if p != k {
+                let (upper, lower) = a.split_at_mut(p * n);
+                upper[k * n..k * n + n].swap_with_slice(&mut lower[..n]);
+            }
+            let (top, bottom) = a.split_at_mut((k + 1) * n);
+            let piv = top[k * n + k];
+            let rk = &top[k * n + k + 1..k * n + n];
+            for row in bottom.chunks_exact_mut(n) {
+                let l = row[k] / piv;
+                row[k] = l;
                 if l != 0.0 {
-                    let (top, bottom) = a.split_at_mut(i * n);
-                    let rk = &top[k * n + k + 1..k * n + n];
-                    for (x, y) in bottom[k + 1..n].iter_mut().zip(rk) {
+                    for (x, y) in row[k + 1..].iter_mut().zip(rk) {
                         *x -= l * y;
                     }
                 }
