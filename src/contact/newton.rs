@@ -80,10 +80,10 @@ impl Newton {
     }
 
     /// [`Newton::solve`] (with a law per point if `laws` is given) where only the points
-    /// `rows` can touch: the others' overlap is taken as their gap `g` (the forces' own
-    /// displacement is left out), so the caller must know them clear of the road by more than
-    /// that displacement, as the general solve's points beyond its candidate margin are. The
-    /// forces are then those of the full solve, to the bit.
+    /// `rows` can touch: the others must start unloaded (`f` = 0) and be clear of the road by
+    /// more than the forces' own displacement, as the general solve's points beyond its
+    /// candidate margin are; they are then left out of every loop and keep `f` = 0. The forces
+    /// are those of the full solve, to the bit.
     pub fn solve_on(&mut self, law: &PenaltyLaw, laws: Option<&[PenaltyLaw]>, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         match laws {
             Some(l) => {
@@ -102,12 +102,23 @@ impl Newton {
     #[inline(always)]
     fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         let n = g.len();
+        // Beyond `rows` the points carry no force and stay clear (the caller's contract): their
+        // residual, slope and step are 0, and the loops below run over `rows` alone.
+        for i in (0..rows.start).chain(rows.end..n) {
+            debug_assert!(f[i] == 0.0, "Newton::solve_on: point {i} is loaded outside the rows {rows:?}");
+            self.delta[i] = g[i];
+            self.resid[i] = 0.0;
+            self.slope[i] = 0.0;
+            self.mask[i] = false;
+            self.step[i] = 0.0;
+        }
         let mut it = 0;
         loop {
             // δ = g − H₀F (over the columns of the loaded points, on the rows that can touch),
             // R = F − p(δ).
-            self.delta.copy_from_slice(&g[..n]);
-            for (j, &fj) in f.iter().enumerate().take(n) {
+            self.delta[rows.clone()].copy_from_slice(&g[rows.clone()]);
+            for j in rows.clone() {
+                let fj = f[j];
                 if fj != 0.0 {
                     for (d, h) in self.delta[rows.clone()].iter_mut().zip(&h0.col_as_slice(j)[rows.clone()]) {
                         *d -= h * fj;
@@ -115,7 +126,7 @@ impl Newton {
                 }
             }
             let mut worst = 0.0f64;
-            for i in 0..n {
+            for i in rows.clone() {
                 let s = self.delta[i];
                 self.resid[i] = f[i] - law(i).force(s);
                 self.slope[i] = law(i).slope(s);
@@ -133,7 +144,7 @@ impl Newton {
             }
             it += 1;
             // Inactive points: ΔF_i = −R_i.
-            for i in 0..n {
+            for i in rows.clone() {
                 self.step[i] = if self.mask[i] { 0.0 } else { -self.resid[i] };
             }
             let hit = if linear { self.cached[..self.cached_len].iter().position(|c| c.mask == self.mask) } else { None };
@@ -146,7 +157,7 @@ impl Newton {
                 let slot = &mut self.cached[0];
                 slot.mask.copy_from_slice(&self.mask);
                 slot.act.clear();
-                slot.act.extend((0..n).filter(|&i| self.mask[i]));
+                slot.act.extend(rows.clone().filter(|&i| self.mask[i]));
                 let na = slot.act.len();
                 let j = slot.lu.matrix_mut(na);
                 for (b, &cb) in slot.act.iter().enumerate() {
@@ -162,11 +173,12 @@ impl Newton {
             if !act.is_empty() {
                 // rhs_A = −R_A − s_A H₀[A, I] ΔF_I.
                 // Usually no inactive force moves (they are 0 and stay 0).
-                let moved = self.step.iter().any(|d| *d != 0.0);
+                let moved = self.step[rows.clone()].iter().any(|d| *d != 0.0);
                 for (a, &i) in act.iter().enumerate() {
                     let mut c = 0.0;
                     if moved {
-                        for (k, &dk) in self.step.iter().enumerate() {
+                        for k in rows.clone() {
+                            let dk = self.step[k];
                             if dk != 0.0 {
                                 c += h0[(i, k)] * dk;
                             }
@@ -179,7 +191,7 @@ impl Newton {
                     self.step[i] = self.rhs[a];
                 }
             }
-            for i in 0..n {
+            for i in rows.clone() {
                 f[i] += self.step[i];
             }
         }
