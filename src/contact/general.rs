@@ -99,16 +99,14 @@ impl General {
         }
     }
 
-    /// Cartesian force vector from normal forces `fnr` and tangential `ft` (either may be skipped).
-    fn assemble(&mut self, nc: usize, fnr: Option<&[f64]>, ft: Option<&[f64]>) {
+    /// Cartesian force vector from normal forces `fnr` and tangential `ft` (none without friction).
+    fn assemble(&mut self, nc: usize, fnr: &[f64], ft: Option<&[f64]>) {
         self.fcart.iter_mut().for_each(|v| *v = 0.0);
         for i in 0..nc {
             let fr = &self.frames[i];
             let mut v = [0.0; 3];
-            if let Some(f) = fnr {
-                for a in 0..3 {
-                    v[a] += f[i] * fr.n[a];
-                }
+            for a in 0..3 {
+                v[a] += fnr[i] * fr.n[a];
             }
             if let Some(t) = ft {
                 for c in 0..self.nt {
@@ -247,7 +245,7 @@ impl General {
             }
         }
         let ft = std::mem::take(&mut self.ft);
-        self.assemble(nc, Some(&*f), if self.brush.is_some() { Some(&ft[..]) } else { None });
+        self.assemble(nc, f, if self.brush.is_some() { Some(&ft[..]) } else { None });
         self.ft = ft;
         Ok(total)
     }
