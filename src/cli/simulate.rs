@@ -199,6 +199,14 @@ pub(super) fn planned_outputs(sc: &Scenario, dir: &Path, npz: bool) -> Vec<PathB
 }
 
 pub(super) fn write_outputs(run: &RunResult, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {
+    // The tables and the plots are independent: side by side when the pool has a thread free
+    // (a single `simulate`, or the last run of a sweep while the other cores are idle).
+    let (files, plots) = rayon::join(|| write_tables(run, s, dir, npz), || write_plots(run, dir));
+    files.and(plots)
+}
+
+/// The scenario, the hub table, the summary, probes, the response frames and exchange files.
+fn write_tables(run: &RunResult, s: &Summary, dir: &Path, npz: bool) -> Result<(), Error> {
     let (sc, out) = (run.scenario, run.output);
     crate::files::atomic::atomic_write(&dir.join("scenario.toml"), sc.text.as_bytes()).map_err(io(dir))?;
     if sc.output.csv {
@@ -215,6 +223,12 @@ pub(super) fn write_outputs(run: &RunResult, s: &Summary, dir: &Path, npz: bool)
     if !out.records.is_empty() {
         crate::output::exchange::write_all(dir, run, &sc.exchange_formats())?;
     }
+    Ok(())
+}
+
+/// The hub-force plots, and the ride plot of a quarter car.
+fn write_plots(run: &RunResult, dir: &Path) -> Result<(), Error> {
+    let (sc, out) = (run.scenario, run.output);
     if sc.output.plots {
         let angle = crate::output::hub::nominal_wheel_angle_rad(&out.records, run.omega_rad_per_s);
         let title = format!("{} at {} km/h", run.base.name, sc.speed_kmh);

@@ -384,6 +384,15 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f
     if records.len() < 2 {
         return Ok(());
     }
+    // Three independent drawings (each a PNG encode): on their own threads when the pool has
+    // one free, e.g. the last run of a sweep or a single `simulate`.
+    let (time, (spectra, orders)) =
+        rayon::join(|| plot_hub_time(dir, records, title), || rayon::join(|| plot_hub_spectra(dir, records, fs, title), || plot_hub_orders(dir, records, fs, wheel_angle_rad, title)));
+    time.and(spectra).and(orders)
+}
+
+/// Fz, Fx and the total contact force against time.
+fn plot_hub_time(dir: &Path, records: &[HubRecord], title: &str) -> Result<(), OutputError> {
     let t1 = records.last().unwrap().t_s;
     let pick = |k: usize| -> Vec<(f64, f64)> { records.iter().map(|r| (r.t_s, r.wrench[k])).collect() };
     let fz = pick(2);
@@ -400,12 +409,16 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f
         (0.0, t1),
         (lo - pad, hi + pad),
         &[
-            Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: fz.clone(), line: true },
+            Series { label: "Fz".into(), color: RGBColor(200, 30, 30), points: fz, line: true },
             Series { label: "Fx".into(), color: RGBColor(30, 70, 200), points: fx, line: true },
             Series { label: "total contact force".into(), color: RGBColor(60, 160, 60), points: cf, line: true },
         ],
         &[],
-    )?;
+    )
+}
+
+/// The PSD of Fz and Fx and their ⅓-octave bands.
+fn plot_hub_spectra(dir: &Path, records: &[HubRecord], fs: f64, title: &str) -> Result<(), OutputError> {
     let red = RGBColor(200, 30, 30);
     let blue = RGBColor(30, 70, 200);
     let (Some(pz), Some(px)) = (channel_psd(records, 2, fs), channel_psd(records, 0, fs)) else {
@@ -429,8 +442,13 @@ pub fn plot_hub(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f
         &dir.join(PLOT_FILES[2]),
         &format!("Hub force, 1/3-octave bands (IEC 61260-1): {title}"),
         &[("Fz".into(), red, third_octave_levels(&pz)), ("Fx".into(), blue, third_octave_levels(&px))],
-    )?;
-    // Orders: resampled at about the time sampling's density per revolution.
+    )
+}
+
+/// Fz's orders of wheel rotation, resampled at about the time sampling's density per revolution.
+fn plot_hub_orders(dir: &Path, records: &[HubRecord], fs: f64, wheel_angle_rad: &[f64], title: &str) -> Result<(), OutputError> {
+    let red = RGBColor(200, 30, 30);
+    let t1 = records.last().unwrap().t_s;
     let revs_per_s = wheel_angle_rad.last().map(|a| (a - wheel_angle_rad[0]).abs() / std::f64::consts::TAU / t1.max(1e-12)).unwrap_or(0.0);
     if revs_per_s > 0.0 {
         let per_rev = ((fs / revs_per_s).round() as usize).clamp(64, 1 << 20);

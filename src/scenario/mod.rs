@@ -82,15 +82,21 @@ pub fn prepare_all(scenarios: &[Scenario]) -> Vec<Result<Simulation, Error>> {
     // `SharedModel::fits`); each distinct road is read once.
     let tyres = first_of_each(scenarios.iter().map(tyre_spec));
     let roads = first_of_each(scenarios.iter().map(road_key));
-    let shared_tyres: HashMap<String, Option<(ModalBase, SharedModel)>> = tyres
-        .par_iter()
-        .map(|(key, k)| {
-            let sc = &scenarios[*k];
-            let built = load_model(key).ok().and_then(|base| SharedModel::build(sc, &base).ok().map(|m| (base, m)));
-            (key.clone(), built)
-        })
-        .collect();
-    let shared_roads: HashMap<String, Option<Road>> = roads.par_iter().map(|(key, k)| (key.clone(), load_scenario_road(&scenarios[*k]).ok())).collect();
+    // The tyres and the roads are built side by side: a sweep of one tyre would otherwise
+    // build it on one core while the other waits.
+    let (shared_tyres, shared_roads): (HashMap<String, Option<(ModalBase, SharedModel)>>, HashMap<String, Option<Road>>) = rayon::join(
+        || {
+            tyres
+                .par_iter()
+                .map(|(key, k)| {
+                    let sc = &scenarios[*k];
+                    let built = load_model(key).ok().and_then(|base| SharedModel::build(sc, &base).ok().map(|m| (base, m)));
+                    (key.clone(), built)
+                })
+                .collect()
+        },
+        || roads.par_iter().map(|(key, k)| (key.clone(), load_scenario_road(&scenarios[*k]).ok())).collect(),
+    );
     scenarios
         .par_iter()
         .map(|sc| match (&shared_tyres[&tyre_spec(sc)], &shared_roads[&road_key(sc)]) {
