@@ -105,12 +105,21 @@ impl OutputRows {
 
     /// As [`OutputRows::eval`], for the rows `r` with `pick(r)` only (the others untouched).
     pub fn eval_where(&self, y: &StepState, f: &[f64], out: &mut [f64], pick: impl Fn(usize) -> bool) {
+        // The state's part, the picked rows gathered a chunk at a time on the stack.
+        const ROWS: usize = 64;
+        let mut picked = [0usize; ROWS];
+        let mut k = 0;
         for r in 0..self.a.rows {
             if pick(r) {
-                let (ar, ai) = self.a.row(r);
-                out[r] = kernels::re_dot(ar, ai, &y.re, &y.im);
+                picked[k] = r;
+                k += 1;
+                if k == ROWS {
+                    kernels::rows_re_dot(&self.a, &picked, &y.re, &y.im, out);
+                    k = 0;
+                }
             }
         }
+        kernels::rows_re_dot(&self.a, &picked[..k], &y.re, &y.im, out);
         // The forces' part over the nonzero forces only (the loaded points), gathered a chunk
         // of indices at a time on the stack, each row summed in ascending order as the full
         // sum over all forces with the zeros skipped.
@@ -385,6 +394,12 @@ impl FohModal {
         kernels::mat_re_dot(&self.cv, &y.re, &y.im, r);
     }
 
+    /// `r_i = Re(c_i · y)` for the patch points `rows` (rows of [`FohModal::response`]; the
+    /// other entries of `r` untouched).
+    pub fn response_rows(&self, y: &StepState, rows: &[usize], r: &mut [f64]) {
+        kernels::rows_re_dot(&self.cv, rows, &y.re, &y.im, r);
+    }
+
     /// `r_i = Re(c_i · y)` for one patch point i (a row of [`FohModal::response`]).
     pub fn response_at(&self, y: &StepState, i: usize) -> f64 {
         let (ar, ai) = self.cv.row(i);
@@ -493,12 +508,72 @@ mod kernels {
         t + s
     }
 
+    /// `out[i] = Re(a_i · y)` for the rows `i` in `rows`.
+    #[inline(always)]
+    fn rows_re_dot_body(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        for &i in rows {
+            let (ar, ai) = a.row(i);
+            out[i] = re_dot_body(ar, ai, yr, yi);
+        }
+    }
+
     #[inline(always)]
     fn mat_re_dot_body(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
-        let c = a.cols;
         for (i, o) in out.iter_mut().enumerate().take(a.rows) {
-            *o = re_dot_body(&a.re[i * c..(i + 1) * c], &a.im[i * c..(i + 1) * c], yr, yi);
+            let (ar, ai) = a.row(i);
+            *o = re_dot_body(ar, ai, yr, yi);
         }
+    }
+
+    /// [`re_dot_body`] of four rows of `a` at once with AVX2: `y` is loaded once for the four,
+    /// and each row's sum runs in the same lanes and order as alone (the same bits: each lane
+    /// is `acc + (a·c − b·d)`, no fused multiply-add, the lanes summed in order at the end).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn re_dot4_avx2(a: &SplitMat, idx: [usize; 4], yr: &[f64], yi: &[f64]) -> [f64; 4] {
+        use std::arch::x86_64::*;
+        let c = a.cols;
+        let n = c.min(yr.len()).min(yi.len());
+        for &i in &idx {
+            assert!(i < a.rows && (i + 1) * c <= a.re.len() && (i + 1) * c <= a.im.len(), "re_dot4: row {i} out of range");
+        }
+        let full = n / LANES * LANES;
+        let pr = idx.map(|i| a.re.as_ptr().add(i * c));
+        let pi = idx.map(|i| a.im.as_ptr().add(i * c));
+        let (py, pz) = (yr.as_ptr(), yi.as_ptr());
+        let mut acc = [[_mm256_setzero_pd(); 2]; 4];
+        let mut k = 0;
+        while k < full {
+            let c0 = _mm256_loadu_pd(py.add(k));
+            let c1 = _mm256_loadu_pd(py.add(k + 4));
+            let d0 = _mm256_loadu_pd(pz.add(k));
+            let d1 = _mm256_loadu_pd(pz.add(k + 4));
+            for r in 0..4 {
+                let a0 = _mm256_loadu_pd(pr[r].add(k));
+                let a1 = _mm256_loadu_pd(pr[r].add(k + 4));
+                let b0 = _mm256_loadu_pd(pi[r].add(k));
+                let b1 = _mm256_loadu_pd(pi[r].add(k + 4));
+                acc[r][0] = _mm256_add_pd(acc[r][0], _mm256_sub_pd(_mm256_mul_pd(a0, c0), _mm256_mul_pd(b0, d0)));
+                acc[r][1] = _mm256_add_pd(acc[r][1], _mm256_sub_pd(_mm256_mul_pd(a1, c1), _mm256_mul_pd(b1, d1)));
+            }
+            k += LANES;
+        }
+        let mut out = [0.0; 4];
+        for r in 0..4 {
+            let mut lanes = [0.0f64; LANES];
+            _mm256_storeu_pd(lanes.as_mut_ptr(), acc[r][0]);
+            _mm256_storeu_pd(lanes.as_mut_ptr().add(4), acc[r][1]);
+            let mut s = 0.0;
+            for j in full..n {
+                s += *pr[r].add(j) * yr[j] - *pi[r].add(j) * yi[j];
+            }
+            let mut t = 0.0;
+            for v in lanes {
+                t += v;
+            }
+            out[r] = t + s;
+        }
+        out
     }
 
     #[inline(always)]
@@ -526,7 +601,30 @@ mod kernels {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn mat_re_dot_avx2(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
-        mat_re_dot_body(a, yr, yi, out)
+        let rows = a.rows.min(out.len());
+        let mut i = 0;
+        while i + 4 <= rows {
+            let v = re_dot4_avx2(a, [i, i + 1, i + 2, i + 3], yr, yi);
+            out[i..i + 4].copy_from_slice(&v);
+            i += 4;
+        }
+        for (i, o) in out.iter_mut().enumerate().take(rows).skip(i) {
+            let (ar, ai) = a.row(i);
+            *o = re_dot_body(ar, ai, yr, yi);
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn rows_re_dot_avx2(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        let mut quads = rows.chunks_exact(4);
+        for q in &mut quads {
+            let v = re_dot4_avx2(a, [q[0], q[1], q[2], q[3]], yr, yi);
+            for (&i, v) in q.iter().zip(v) {
+                out[i] = v;
+            }
+        }
+        rows_re_dot_body(a, quads.remainder(), yr, yi, out)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -556,6 +654,16 @@ mod kernels {
         mat_re_dot_body(a, yr, yi, out)
     }
 
+    /// `out[i] = Re(a_i · y)` for the rows `i` in `rows` (the other entries untouched).
+    pub fn rows_re_dot(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { rows_re_dot_avx2(a, rows, yr, yi, out) };
+        }
+        rows_re_dot_body(a, rows, yr, yi, out)
+    }
+
     /// `Re(a · y)`.
     pub fn re_dot(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
         #[cfg(target_arch = "x86_64")]
@@ -574,5 +682,60 @@ mod kernels {
             return unsafe { advance_avx2(er, ei, w, f, yr, yi) };
         }
         advance_body(er, ei, w, f, yr, yi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 13 × 21 matrix (21 = 2 full lanes of 8 and a remainder of 5) with entries of mixed
+    /// signs and magnitudes, so that a sum in another order would round differently.
+    fn sample() -> (SplitMat, Vec<f64>, Vec<f64>) {
+        let (rows, cols) = (13, 21);
+        let mut a = SplitMat::zeros(rows, cols);
+        for i in 0..rows {
+            for j in 0..cols {
+                let x = ((i * 31 + j * 17) % 23) as f64 - 11.0;
+                a.set(i, j, c64::new(x * 1.1e-3 + (j as f64).sin() * 1e5, (i as f64 + 0.3 * j as f64).cos() * 7.7e-2));
+            }
+        }
+        // Large terms of both signs beside small ones: a sum in another order loses other bits.
+        let yr: Vec<f64> = (0..cols).map(|j| if j % 2 == 1 { 1.0 + 0.37 * j as f64 } else if j % 4 == 0 { 1e16 } else { -1e16 * (1.0 + 1e-3 * j as f64) }).collect();
+        let yi: Vec<f64> = (0..cols).map(|j| (j as f64 * 1.7).sin() * 10f64.powi(3 - j as i32 % 5)).collect();
+        (a, yr, yi)
+    }
+
+    #[test]
+    fn the_blocked_rows_give_each_row_s_own_sum_to_the_bit() {
+        let (a, yr, yi) = sample();
+        let one = |i: usize| {
+            let (ar, ai) = a.row(i);
+            kernels::re_dot(ar, ai, &yr, &yi)
+        };
+        // Every row, in blocks of four and a remainder (the matrix kernel).
+        let mut all = vec![f64::NAN; a.rows];
+        kernels::mat_re_dot(&a, &yr, &yi, &mut all);
+        for (i, &got) in all.iter().enumerate() {
+            assert_eq!(got.to_bits(), one(i).to_bits(), "mat_re_dot row {i}: got {got:e}, expected {:e}", one(i));
+        }
+        // Picked rows in any order (a reach's near points); the others untouched.
+        let rows = [12usize, 0, 5, 6, 3, 9, 1];
+        let mut out = vec![-1.0; a.rows];
+        kernels::rows_re_dot(&a, &rows, &yr, &yi, &mut out);
+        for (i, &got) in out.iter().enumerate() {
+            if rows.contains(&i) {
+                assert_eq!(got.to_bits(), one(i).to_bits(), "rows_re_dot row {i}: got {got:e}, expected {:e}", one(i));
+            } else {
+                assert_eq!(got, -1.0, "rows_re_dot wrote row {i}, which was not picked");
+            }
+        }
+        // And the single-row sum is the plain Σ Re(a_j y_j) up to round-off.
+        for i in 0..a.rows {
+            let (ar, ai) = a.row(i);
+            let plain: f64 = (0..a.cols).map(|j| ar[j] * yr[j] - ai[j] * yi[j]).sum();
+            let scale: f64 = (0..a.cols).map(|j| (ar[j] * yr[j]).abs() + (ai[j] * yi[j]).abs()).sum();
+            assert!((one(i) - plain).abs() <= 1e-14 * scale, "row {i}: got {:e}, plain sum {plain:e}", one(i));
+        }
     }
 }

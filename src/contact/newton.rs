@@ -99,8 +99,26 @@ impl Newton {
         self.cached_len = 0;
     }
 
+    /// The solve, built for AVX2 where the CPU has it (the same operations in the same order,
+    /// so the same bits: no fused multiply-adds, no reordered sums).
     #[inline(always)]
     fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.solve_avx2(law, linear, g, h0, f, rows) };
+        }
+        self.solve_body(law, linear, g, h0, f, rows)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_avx2<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
+        self.solve_body(law, linear, g, h0, f, rows)
+    }
+
+    #[inline(always)]
+    fn solve_body<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         let n = g.len();
         // Beyond `rows` the points carry no force and stay clear (the caller's contract): their
         // residual, slope and step are 0, and the loops below run over `rows` alone.
@@ -167,7 +185,7 @@ impl Newton {
                     }
                     j[b * na + b] += 1.0;
                 }
-                slot.lu.factor();
+                slot.lu.factor_body();
             }
             let CacheSlot { act, lu, .. } = &self.cached[0];
             if !act.is_empty() {
@@ -186,7 +204,7 @@ impl Newton {
                     }
                     self.rhs[a] = -self.resid[i] - self.slope[i] * c;
                 }
-                lu.solve_in_place(&mut self.rhs[..act.len()]);
+                lu.solve_body(&mut self.rhs[..act.len()]);
                 for (a, &i) in act.iter().enumerate() {
                     self.step[i] = self.rhs[a];
                 }
@@ -239,6 +257,22 @@ impl SmallLu {
 
     /// Factorise the matrix in place.
     pub fn factor(&mut self) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.factor_avx2() };
+        }
+        self.factor_body()
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn factor_avx2(&mut self) {
+        self.factor_body()
+    }
+
+    #[inline(always)]
+    fn factor_body(&mut self) {
         let n = self.n;
         let a = &mut self.lu[..n * n];
         for k in 0..n {
@@ -274,6 +308,22 @@ impl SmallLu {
 
     /// Solve `A x = b` in place (`b` becomes `x`; its first n entries).
     pub fn solve_in_place(&self, b: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.solve_in_place_avx2(b) };
+        }
+        self.solve_body(b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_in_place_avx2(&self, b: &mut [f64]) {
+        self.solve_body(b)
+    }
+
+    #[inline(always)]
+    fn solve_body(&self, b: &mut [f64]) {
         let n = self.n;
         let x = &mut b[..n];
         for (k, &p) in self.piv.iter().enumerate() {

@@ -131,8 +131,8 @@ impl Reach {
         }
         self.refreshed = false;
         let foh: &FohModal = &sim.foh;
+        foh.response_rows(y, &self.near, r);
         for &i in &self.near {
-            r[i] = foh.response_at(y, i);
             g[i] = sim.road_under_point(i, s_hub) - hub - sim.points.y_m[i] - r[i];
         }
         for &i in &self.far {
