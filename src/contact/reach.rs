@@ -109,6 +109,16 @@ impl Reach {
         })
     }
 
+    /// The range of the points that can reach the road this step (the far ones inside it
+    /// have the gap −∞), for [`super::newton::Newton::solve_on`]; every loaded point of the
+    /// last step lies in it.
+    pub fn span(&self) -> std::ops::Range<usize> {
+        match (self.near.first(), self.near.last()) {
+            (Some(&a), Some(&b)) => a..b + 1,
+            _ => 0..0,
+        }
+    }
+
     /// This step's response `r` and gaps `g` (−∞ at the far points) with the hub at road
     /// coordinate `s_hub` and height `hub`; `f_prev` the last step's forces.
     pub fn gaps(&mut self, sim: &Simulation, y: &StepState, s_hub: f64, hub: f64, f_prev: &[f64], r: &mut [f64], g: &mut [f64]) {

@@ -243,10 +243,10 @@ impl<'a> Stepper<'a> {
                 }
             }
             self.f.copy_from_slice(&self.f_prev);
-            let mut st = match &sim.laws {
-                Some(l) => self.newton.solve_each(l, &self.g, &self.h0, &mut self.f),
-                None => self.newton.solve(&sim.law, &self.g, &self.h0, &mut self.f),
-            };
+            // Only the points that can reach the road take part (the others are unloaded and
+            // stay so: the same forces to the bit).
+            let rows = self.reach.as_ref().map_or(0..nc, |r| r.span());
+            let mut st = self.newton.solve_on(&sim.law, sim.laws.as_deref(), &self.g, &self.h0, &mut self.f, rows);
             if let Some(reach) = self.reach.as_mut() {
                 if st.converged && !reach.confirms(&self.f) {
                     reach.redo(sim, &self.y, s_hub, hub, &self.f_prev, &mut self.r, &mut self.g);
