@@ -431,6 +431,43 @@ fn the_tread_elements_energy_closes_and_its_discretisation_terms_converge() {
 }
 
 
+/// Keeping the tread elements' energy budget changes no force, to the bit: with it on, the
+/// brush predicts every point's trial (the budget needs `q_up` everywhere); off, only the
+/// points that can touch, rebuilding a point's upstream stencil for the free wheel's current
+/// spin when it next can. On the rough part of the default class C road with road normals,
+/// points enter and leave the candidates while the spin changes at every step, so a stale
+/// stencil would show in the forces.
+#[test]
+fn keeping_the_brush_budget_changes_no_force() {
+    use rolltyre::contact::stepper::Stepper;
+    let s = sim(&["duration_s=0.05", "road_start_m=3.0", "contact.friction.mu=0.8", "contact.normal=\"road\"", "wheel.spin=\"free\""]);
+    let run = |budget: bool| -> Vec<Vec<u64>> {
+        let mut st = Stepper::new(&s);
+        if budget {
+            st.brush_mut().expect("friction").keep_budget();
+        }
+        (1..=s.n_steps)
+            .map(|n| {
+                let rec = st.step(n, false).unwrap();
+                // Every loaded point was predicted with the stencil of this step's spin.
+                let loaded: Vec<usize> = (0..s.points.len()).filter(|&i| st.forces()[i] != 0.0).collect();
+                let br = st.brush_mut().expect("friction");
+                for &i in &loaded {
+                    assert!(br.stencil_is_current(i), "step {n}: loaded point {i} has the upstream stencil of another spin");
+                }
+                rec.wrench.iter().chain(st.forces()).map(|v| v.to_bits()).collect()
+            })
+            .collect()
+    };
+    let (with, without) = (run(true), run(false));
+    for (n, (a, b)) in with.iter().zip(&without).enumerate() {
+        assert_eq!(a, b, "step {}: the forces differ with the budget kept (hub wrench and contact forces as bits)", n + 1);
+    }
+    let loaded = with.last().map_or(0, |v| v[6..].iter().filter(|&&b| f64::from_bits(b) != 0.0).count());
+    eprintln!("brush budget on/off: {} steps, the same bits; {loaded} nonzero contact forces at the end", with.len());
+    assert!(loaded > 0, "the run ends out of contact: the comparison would be empty");
+}
+
 /// The two brush schemes (contact.friction.scheme: the element's force halfway along its
 /// step's convective travel, or at its end) are two paths to the same limit as Δt → 0:
 /// steady rolling at a prescribed spin near free rolling (slip 1.1 %), where F_x is a small

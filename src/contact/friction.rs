@@ -112,6 +112,10 @@ pub struct Brush {
     pub sliding: usize,
     /// What a changing spin needs ([`Brush::set_spin`]).
     kin: SpinKinematics,
+    /// The spin each point's `upstream` stencil was built for: a stencil is rebuilt when the
+    /// point is next predicted ([`Brush::predict`]), so that a free wheel's points that cannot
+    /// touch cost nothing.
+    stencil_omega: Vec<f64>,
     /// The deflection at the upstream angle of this step's trial (e1), m.
     q_up: Vec<[f64; 3]>,
     /// Half the step's convective increment (e1), m: the force is that of `q − shift`.
@@ -333,18 +337,34 @@ impl Brush {
             return;
         }
         kin.rigid_into(omega, &mut self.rigid);
-        for (i, up) in self.upstream.iter_mut().enumerate() {
-            *up = upstream_on_line(&kin.theta, &kin.sorted_line[i], i, omega * kin.dt);
-        }
         kin.omega_upstream = omega;
+    }
+
+    /// Whether point i's upstream stencil is the one for the present spin (a check for the
+    /// tests: a point that can touch must always have it after [`Brush::predict`]).
+    pub fn stencil_is_current(&self, i: usize) -> bool {
+        let kin = &self.kin;
+        self.upstream[i] == upstream_on_line(&kin.theta, &kin.sorted_line[i], i, kin.omega_upstream * kin.dt)
     }
 
     /// Before the solve: `base_i = q_up + rigid + shape_i − shape_up + r_i − u_i^n + ΩΔt
     /// (∂u/∂θ)_i^n` from the last step's state and this step's history response `r` (e1 per
-    /// point).
-    pub fn predict(&mut self, r: &[[f64; 3]]) {
-        let omega_dt = self.kin.omega_upstream * self.kin.dt;
+    /// point), at the points that can touch (`touch[i]`; every point while the energy budget
+    /// is kept, which needs `q_up` everywhere). The others meet no force in this step, so
+    /// their trial is not read; their stencils are rebuilt for the spin when next needed.
+    pub fn predict(&mut self, r: &[[f64; 3]], touch: &[bool]) {
+        let omega = self.kin.omega_upstream;
+        let omega_dt = omega * self.kin.dt;
+        let all = self.budget.is_some();
         for i in 0..self.nc {
+            if !(all || touch[i]) {
+                continue;
+            }
+            if self.stencil_omega[i] != omega {
+                let kin = &self.kin;
+                self.upstream[i] = upstream_on_line(&kin.theta, &kin.sorted_line[i], i, omega_dt);
+                self.stencil_omega[i] = omega;
+            }
             let (q_up, s_up) = match self.upstream[i] {
                 Upstream::Between { j0, j1, w, idx, cw } => {
                     let mut q = [0.0; 3];
@@ -654,6 +674,7 @@ impl BrushSetup {
             dissipation_w: 0.0,
             sliding: 0,
             kin: self.kin.clone(),
+            stencil_omega: vec![self.kin.omega_upstream; nc],
             q_up: vec![[0.0; 3]; nc],
             shift: vec![[0.0; 3]; nc],
             budget: None,

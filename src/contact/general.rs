@@ -197,7 +197,7 @@ impl General {
             }
         }
         if let Some(br) = self.brush.as_mut() {
-            br.predict(&self.rb);
+            br.predict(&self.rb, &self.candidate);
         }
         let max_outer = sc.contact.friction.max_iter;
         let mut total = NewtonStats { iterations: 0, residual_n: 0.0, converged: true };
