@@ -400,12 +400,6 @@ impl FohModal {
         kernels::rows_re_dot(&self.cv, rows, &y.re, &y.im, r);
     }
 
-    /// `r_i = Re(c_i · y)` for one patch point i (a row of [`FohModal::response`]).
-    pub fn response_at(&self, y: &StepState, i: usize) -> f64 {
-        let (ar, ai) = self.cv.row(i);
-        kernels::re_dot(ar, ai, &y.re, &y.im)
-    }
-
     /// `‖c_i‖₂` for every patch point: `|Re(c_i · d)| ≤ ‖c_i‖₂ ‖d‖₂` bounds how far a point's
     /// response moves when the state moves by `d`.
     pub fn response_row_norms(&self) -> Vec<f64> {
@@ -486,8 +480,10 @@ mod kernels {
 
     const LANES: usize = 8;
 
+    /// `Re(a · y)`, the lanes of eight summed in order at the end: the sum every kernel
+    /// reproduces to the bit (the tests' oracle).
     #[inline(always)]
-    fn re_dot_body(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
+    pub fn re_dot_body(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
         let n = ar.len().min(ai.len()).min(yr.len()).min(yi.len());
         let (ar, ai, yr, yi) = (&ar[..n], &ai[..n], &yr[..n], &yi[..n]);
         let mut acc = [0.0f64; LANES];
@@ -601,30 +597,34 @@ mod kernels {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn mat_re_dot_avx2(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
-        let rows = a.rows.min(out.len());
-        let mut i = 0;
-        while i + 4 <= rows {
-            let v = re_dot4_avx2(a, [i, i + 1, i + 2, i + 3], yr, yi);
-            out[i..i + 4].copy_from_slice(&v);
-            i += 4;
-        }
-        for (i, o) in out.iter_mut().enumerate().take(rows).skip(i) {
-            let (ar, ai) = a.row(i);
-            *o = re_dot_body(ar, ai, yr, yi);
-        }
+        picked_re_dot_avx2(a, a.rows.min(out.len()), |k| k, yr, yi, out)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn rows_re_dot_avx2(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
-        let mut quads = rows.chunks_exact(4);
-        for q in &mut quads {
-            let v = re_dot4_avx2(a, [q[0], q[1], q[2], q[3]], yr, yi);
-            for (&i, v) in q.iter().zip(v) {
+        picked_re_dot_avx2(a, rows.len(), |k| rows[k], yr, yi, out)
+    }
+
+    /// `out[i] = Re(a_i · y)` for the rows `i = row(k)`, `k < count`: four at a time by
+    /// [`re_dot4_avx2`], the rest one by one.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn picked_re_dot_avx2(a: &SplitMat, count: usize, row: impl Fn(usize) -> usize, yr: &[f64], yi: &[f64], out: &mut [f64]) {
+        let mut k = 0;
+        while k + 4 <= count {
+            let idx = [row(k), row(k + 1), row(k + 2), row(k + 3)];
+            let v = re_dot4_avx2(a, idx, yr, yi);
+            for (i, v) in idx.into_iter().zip(v) {
                 out[i] = v;
             }
+            k += 4;
         }
-        rows_re_dot_body(a, quads.remainder(), yr, yi, out)
+        for k in k..count {
+            let i = row(k);
+            let (ar, ai) = a.row(i);
+            out[i] = re_dot_body(ar, ai, yr, yi);
+        }
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -633,11 +633,6 @@ mod kernels {
         advance_body(er, ei, w, f, yr, yi)
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn re_dot_avx2(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
-        re_dot_body(ar, ai, yr, yi)
-    }
 
     #[cfg(target_arch = "x86_64")]
     fn has_avx2() -> bool {
@@ -662,16 +657,6 @@ mod kernels {
             return unsafe { rows_re_dot_avx2(a, rows, yr, yi, out) };
         }
         rows_re_dot_body(a, rows, yr, yi, out)
-    }
-
-    /// `Re(a · y)`.
-    pub fn re_dot(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { re_dot_avx2(ar, ai, yr, yi) };
-        }
-        re_dot_body(ar, ai, yr, yi)
     }
 
     /// `y ← E ∘ y + Σ_i w_i f_i` (rows of `w` over the force index).
@@ -711,7 +696,7 @@ mod tests {
         let (a, yr, yi) = sample();
         let one = |i: usize| {
             let (ar, ai) = a.row(i);
-            kernels::re_dot(ar, ai, &yr, &yi)
+            kernels::re_dot_body(ar, ai, &yr, &yi)
         };
         // Every row, in blocks of four and a remainder (the matrix kernel).
         let mut all = vec![f64::NAN; a.rows];
