@@ -103,6 +103,15 @@ impl Compliances {
 
     #[inline(always)]
     fn rebuild_body(&mut self, h0: &Mat<f64>, frames: &[Frame], cand: &[usize], near: Range<usize>) {
+        if self.dirs == 2 && self.ntan == 1 {
+            return self.rebuild_plane(h0, frames, cand, near);
+        }
+        self.rebuild_general(h0, frames, cand, near)
+    }
+
+    /// Any blocks and tangents: `W = H₀ P` for point j's frame directions, then `Pᵀ W`.
+    #[inline(always)]
+    fn rebuild_general(&mut self, h0: &Mat<f64>, frames: &[Frame], cand: &[usize], near: Range<usize>) {
         let (nc, nt, dirs) = (self.nc, self.ntan, self.dirs);
         let axes = self.axes();
         let nd = 1 + nt;
@@ -177,6 +186,52 @@ impl Compliances {
         }
     }
 
+    /// The plane case (blocks y, x; one tangent) in one pass per column: both passes of
+    /// [`Compliances::rebuild_body`]'s general loop fused over the rows, the four Cartesian
+    /// column segments of point j read once for the four products. The operations are the
+    /// general loop's, in its order (`W` summed from 0 over x then y; a zero component adds
+    /// `0.0 + h·0 = 0.0`, as skipping it leaves 0), so the same bits for a finite H₀.
+    #[inline(always)]
+    fn rebuild_plane(&mut self, h0: &Mat<f64>, frames: &[Frame], cand: &[usize], near: Range<usize>) {
+        let nc = self.nc;
+        let Compliances { n, t, nt: ntm, tn, dir, tmp, .. } = self;
+        for i in near.clone() {
+            let f = &frames[i];
+            dir[i] = f.n[0];
+            dir[nc + i] = f.n[1];
+            dir[3 * nc + i] = f.t[0][0];
+            dir[4 * nc + i] = f.t[0][1];
+        }
+        let (lo, hi) = (near.start, near.end);
+        let m = hi - lo;
+        let (nx, ny, tx, ty) = (&dir[lo..hi], &dir[nc + lo..nc + hi], &dir[3 * nc + lo..3 * nc + hi], &dir[4 * nc + lo..4 * nc + hi]);
+        for &j in cand {
+            // Point j's normal and tangent (x, y): the columns' weights.
+            let (snx, sny, stx, sty) = (dir[j], dir[nc + j], dir[3 * nc + j], dir[4 * nc + j]);
+            // Column x of point j (block 1) and column y (block 0), each over the y rows then the x rows.
+            let (cx, cy) = (h0.col_as_slice(nc + j), h0.col_as_slice(j));
+            let (xy, xx, yy, yx) = (&cx[lo..hi], &cx[nc + lo..nc + hi], &cy[lo..hi], &cy[nc + lo..nc + hi]);
+            let on = &mut n.col_as_slice_mut(j)[lo..hi];
+            let (ont, otn) = (&mut ntm[j * nc + lo..j * nc + hi], &mut tn[j * nc + lo..j * nc + hi]);
+            let ott = &mut tmp[..m];
+            for k in 0..m {
+                // W for the normal of j and for its tangent, rows y and x.
+                let wny = 0.0 + xy[k] * snx + yy[k] * sny;
+                let wnx = 0.0 + xx[k] * snx + yx[k] * sny;
+                let wty = 0.0 + xy[k] * stx + yy[k] * sty;
+                let wtx = 0.0 + xx[k] * stx + yx[k] * sty;
+                on[k] = nx[k] * wnx + ny[k] * wny;
+                ont[k] = nx[k] * wtx + ny[k] * wty;
+                otn[k] = tx[k] * wnx + ty[k] * wny;
+                ott[k] = tx[k] * wtx + ty[k] * wty;
+            }
+            // T is row-major: the column j strides by a row.
+            for (k, i) in near.clone().enumerate() {
+                t[i * nc + j] = ott[k];
+            }
+        }
+    }
+
     /// [`Compliances::rebuild`] pair by pair: each 3 × 3 block `H₀[i, j]` gathered and its
     /// quadratic forms summed (the oracle).
     #[cfg(test)]
@@ -243,6 +298,20 @@ mod tests {
             }
             fast.rebuild(&h0, &frames, &cand, 1..6);
             slow.rebuild_pairwise(&h0, &frames, &cand, 1..6);
+            if dirs == 2 {
+                // The plane kernel does the general loop's operations in its order: the same bits.
+                let mut general = Compliances::new(nc, ntan, dirs);
+                general.n.fill(7.0);
+                general.t.fill(7.0);
+                general.nt.fill(7.0);
+                general.tn.fill(7.0);
+                general.rebuild_general(&h0, &frames, &cand, 1..6);
+                let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+                let (fnm, gnm): (Vec<f64>, Vec<f64>) = ((0..nc * nc).map(|k| fast.n[(k % nc, k / nc)]).collect(), (0..nc * nc).map(|k| general.n[(k % nc, k / nc)]).collect());
+                for (name, a, b) in [("N", &fnm[..], &gnm[..]), ("T", &fast.t[..], &general.t[..]), ("NT", &fast.nt[..], &general.nt[..]), ("TN", &fast.tn[..], &general.tn[..])] {
+                    assert!(same(a, b), "{name}: the plane kernel differs from the general loop: got {a:?}, expected {b:?}");
+                }
+            }
             let scale = 1e-6;
             let mut compared = 0;
             for i in 0..nc {
