@@ -48,6 +48,7 @@
 pub mod api;
 pub mod cli;
 pub mod contact;
+pub mod cpu;
 pub mod error;
 pub mod files;
 pub mod frequency;

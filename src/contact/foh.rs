@@ -635,9 +635,7 @@ mod kernels {
 
 
     #[cfg(target_arch = "x86_64")]
-    fn has_avx2() -> bool {
-        std::is_x86_feature_detected!("avx2")
-    }
+    use crate::cpu::has_avx2;
 
     /// `out[i] = Re(a_i · y)` for every row of `a`.
     pub fn mat_re_dot(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {

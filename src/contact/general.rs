@@ -316,8 +316,25 @@ fn cross_offsets(x: &[f64], f: &[f64], nc: usize, blocks: usize, points: std::op
     offsets_on(|q| &x[q * rows..(q + 1) * rows], f, nc, blocks, points, out)
 }
 
-/// [`cross_offsets`] with the matrix's columns given by `col` (e.g. H₀'s).
+/// [`cross_offsets`] with the matrix's columns given by `col` (e.g. H₀'s); built for AVX2
+/// where the CPU has it (the same operations in the same order: the same bits).
 fn offsets_on<'m>(col: impl Fn(usize) -> &'m [f64], f: &[f64], nc: usize, blocks: usize, points: std::ops::Range<usize>, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_avx2() {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { offsets_on_avx2(col, f, nc, blocks, points, out) };
+    }
+    offsets_on_body(col, f, nc, blocks, points, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn offsets_on_avx2<'m>(col: impl Fn(usize) -> &'m [f64], f: &[f64], nc: usize, blocks: usize, points: std::ops::Range<usize>, out: &mut [f64]) {
+    offsets_on_body(col, f, nc, blocks, points, out)
+}
+
+#[inline(always)]
+fn offsets_on_body<'m>(col: impl Fn(usize) -> &'m [f64], f: &[f64], nc: usize, blocks: usize, points: std::ops::Range<usize>, out: &mut [f64]) {
     out.iter_mut().for_each(|v| *v = 0.0);
     for (q, &fq) in f.iter().enumerate() {
         if fq != 0.0 {

@@ -104,7 +104,7 @@ impl Newton {
     #[inline(always)]
     fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.solve_avx2(law, linear, g, h0, f, rows) };
         }
@@ -258,7 +258,7 @@ impl SmallLu {
     /// Factorise the matrix in place.
     pub fn factor(&mut self) {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.factor_avx2() };
         }
@@ -309,7 +309,7 @@ impl SmallLu {
     /// Solve `A x = b` in place (`b` becomes `x`; its first n entries).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.solve_in_place_avx2(b) };
         }

@@ -86,7 +86,7 @@ impl Compliances {
     /// the other entries are left as they were.
     pub fn rebuild(&mut self, h0: &Mat<f64>, frames: &[Frame], cand: &[usize], near: Range<usize>) {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
+        if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { self.rebuild_avx2(h0, frames, cand, near) };
         }
