@@ -176,3 +176,26 @@ fn bad_shards_are_refused_naming_the_flag_or_the_variable() {
     }
     assert!(!d.join("x").exists());
 }
+
+#[test]
+fn the_sweep_ranks_rougher_faster_and_frictional_runs_costlier() {
+    // The queue starts the costliest runs first (src/sweep/schedule.rs). Its road term is the
+    // speed times the centre line's RMS slope: the two ISO 8608 roads share their seed, so
+    // class C's heights are class A's times √(256/16) = 4, and so is the term at one speed.
+    let key = |road: &str, kmh: &str, extra: &[&str]| {
+        let road = format!("road=\"roads/iso8608-{road}.road.toml\"");
+        let speed = format!("speed_kmh={kmh}");
+        let mut sets = vec![road.as_str(), speed.as_str(), "duration_s=0.05", "road_start_m=3.0"];
+        sets.extend_from_slice(extra);
+        rolltyre::sweep::cost_key(&util::default_sim(&sets))
+    };
+    let (a60, c60, c120) = (key("a", "60", &[]), key("c", "60", &[]), key("c", "120", &[]));
+    let ratio = c60.1 / a60.1;
+    assert!((ratio - 4.0).abs() < 1e-9, "class C against class A at 60 km/h: got {ratio}, expected 4");
+    assert!(c120.1 > c60.1, "120 km/h against 60 km/h on class C: got {} <= {}", c120.1, c60.1);
+    assert_eq!(a60.0, c60.0, "the same work per run on either road");
+    let friction = key("c", "60", &["contact.friction.mu=0.8"]);
+    assert!(friction.0 > c60.0, "friction: got {} <= {}", friction.0, c60.0);
+    let order = rolltyre::sweep::costliest_first(&[a60, c120, c60, friction]);
+    assert_eq!(order, vec![3, 1, 2, 0], "got {order:?}");
+}

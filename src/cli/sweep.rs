@@ -18,7 +18,6 @@ use crate::output::mcap::{write_mcap, McapOptions};
 use crate::sweep::{plan_id, RunRecord, Shard, Status, RECORD_FILE};
 use crate::Error;
 use clap::{Args, Subcommand};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -206,51 +205,50 @@ pub fn run(a: SweepArgs) -> Result<(), Error> {
     let bar = SimProgress::new(total, &format!("sweep 0/{}", sims.len()));
     let finished = AtomicUsize::new(0);
     let runs = cases.len();
-    let done: Vec<Result<RunRecord, Error>> = pool.install(|| {
-        todo.par_iter()
-            .zip(sims.par_iter())
-            .map(|(&k, sim)| {
-                let c = &cases[k];
-                let mut last = 0.0;
-                let hook = sigint_test_hook(sim.scenario.sample_rate_hz);
-                let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
-                    bar.advance(t - last);
-                    last = t;
-                    hook(t);
-                });
-                // A failed run still writes the steps it finished (its summary says where it stopped).
-                let run = sim.result(&out);
-                let summary = summarise(&run);
-                let dir = a.output.join(&c.name);
-                let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
-                let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(&run, &summary, &dir, npz)).and_then(|_| {
-                    match sim.scenario.output.mcap.path_in(&dir) {
-                        Some(path) => {
-                            let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
-                            write_mcap(&path, &run, &opts).map(|_| ()).map_err(Error::Output)
-                        }
-                        None => Ok(()),
-                    }
-                });
-                let message = match (written, failure) {
-                    (Ok(()), None) => None,
-                    (_, Some(e)) | (Err(e), None) => Some(e.to_string()),
-                };
-                let outcome = match &message {
-                    None => Ok(&summary),
-                    Some(m) => Err(m.as_str()),
-                };
-                let rec = RunRecord::new(&plan, k, runs, &c.name, c.speed_kmh, &c.road, c.scenario.output.plots, outcome);
-                // The record is written last: its presence marks the run complete. The table is
-                // built from the record as read back, as `sweep merge` reads it.
-                let path = dir.join(RECORD_FILE);
-                let text = rec.to_json();
-                let r = crate::files::atomic::atomic_write(&path, text.as_bytes()).map_err(io(&path)).map(|_| RunRecord::from_json(&path, &text).expect("a record reads back"));
-                let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                bar.note(format!("sweep {n}/{}", todo.len()));
-                r
-            })
-            .collect()
+    // The costliest runs start first, each free thread taking the next (crate::sweep::schedule).
+    let keys: Vec<(f64, f64)> = sims.iter().map(crate::sweep::cost_key).collect();
+    let order = crate::sweep::costliest_first(&keys);
+    let done: Vec<Result<RunRecord, Error>> = crate::sweep::run_in_order(&pool, &order, |p| {
+        let (k, sim) = (todo[p], &sims[p]);
+        let c = &cases[k];
+        let mut last = 0.0;
+        let hook = sigint_test_hook(sim.scenario.sample_rate_hz);
+        let (out, failure) = sim.run_partial(Some(&INTERRUPTED), |t| {
+            bar.advance(t - last);
+            last = t;
+            hook(t);
+        });
+        // A failed run still writes the steps it finished (its summary says where it stopped).
+        let run = sim.result(&out);
+        let summary = summarise(&run);
+        let dir = a.output.join(&c.name);
+        let npz = c.scenario.output.frame_rate_hz > 0.0 && c.scenario.output.mcap.path_in(&dir).is_none();
+        let written = std::fs::create_dir_all(&dir).map_err(io(&dir)).and_then(|_| write_outputs(&run, &summary, &dir, npz)).and_then(|_| {
+            match sim.scenario.output.mcap.path_in(&dir) {
+                Some(path) => {
+                    let opts = McapOptions { displacement_scale: sim.scenario.output.mcap_displacement_scale, scenario_file: None };
+                    write_mcap(&path, &run, &opts).map(|_| ()).map_err(Error::Output)
+                }
+                None => Ok(()),
+            }
+        });
+        let message = match (written, failure) {
+            (Ok(()), None) => None,
+            (_, Some(e)) | (Err(e), None) => Some(e.to_string()),
+        };
+        let outcome = match &message {
+            None => Ok(&summary),
+            Some(m) => Err(m.as_str()),
+        };
+        let rec = RunRecord::new(&plan, k, runs, &c.name, c.speed_kmh, &c.road, c.scenario.output.plots, outcome);
+        // The record is written last: its presence marks the run complete. The table is
+        // built from the record as read back, as `sweep merge` reads it.
+        let path = dir.join(RECORD_FILE);
+        let text = rec.to_json();
+        let r = crate::files::atomic::atomic_write(&path, text.as_bytes()).map_err(io(&path)).map(|_| RunRecord::from_json(&path, &text).expect("a record reads back"));
+        let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+        bar.note(format!("sweep {n}/{}", todo.len()));
+        r
     });
     bar.finish();
     let mut records = kept;

@@ -11,9 +11,11 @@
 mod cases;
 mod merge;
 mod record;
+mod schedule;
 mod shard;
 
 pub use cases::{cases, road_label, Case};
 pub use merge::{collect, merge, Merged};
 pub use record::{plan_id, plan_sweep_outputs, plot_sweep, write_tables, RunRecord, Status, HEADER, RECORD_FILE};
+pub use schedule::{cost_key, costliest_first, run_in_order};
 pub use shard::{Shard, SCHEDULER_VARIABLES};
