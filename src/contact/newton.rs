@@ -189,20 +189,22 @@ impl Newton {
             }
             let CacheSlot { act, lu, .. } = &self.cached[0];
             if !act.is_empty() {
-                // rhs_A = −R_A − s_A H₀[A, I] ΔF_I.
-                // Usually no inactive force moves (they are 0 and stay 0).
-                let moved = self.step[rows.clone()].iter().any(|d| *d != 0.0);
-                for (a, &i) in act.iter().enumerate() {
-                    let mut c = 0.0;
-                    if moved {
-                        for k in rows.clone() {
-                            let dk = self.step[k];
-                            if dk != 0.0 {
-                                c += h0[(i, k)] * dk;
-                            }
+                // rhs_A = −R_A − s_A H₀[A, I] ΔF_I, `c_a = Σ_k H₀[a, k] ΔF_k` summed over the
+                // moving inactive forces k in ascending order (usually none: they are 0 and stay
+                // 0), column by column of H₀ into `rhs`.
+                let c = &mut self.rhs[..act.len()];
+                c.iter_mut().for_each(|v| *v = 0.0);
+                for k in rows.clone() {
+                    let dk = self.step[k];
+                    if dk != 0.0 {
+                        let col = h0.col_as_slice(k);
+                        for (v, &i) in c.iter_mut().zip(act.iter()) {
+                            *v += col[i] * dk;
                         }
                     }
-                    self.rhs[a] = -self.resid[i] - self.slope[i] * c;
+                }
+                for (a, &i) in act.iter().enumerate() {
+                    self.rhs[a] = -self.resid[i] - self.slope[i] * self.rhs[a];
                 }
                 lu.solve_body(&mut self.rhs[..act.len()]);
                 for (a, &i) in act.iter().enumerate() {
@@ -276,12 +278,13 @@ impl SmallLu {
         let n = self.n;
         let a = &mut self.lu[..n * n];
         for k in 0..n {
-            // The pivot: the last of the rows with the largest |a_ik| (as `Iterator::max_by`).
+            // The pivot: the last of the rows with the largest |a_ik| (as `Iterator::max_by`
+            // with `total_cmp`, which on values without sign is the order of their bits).
             let mut p = k;
             let mut best = a[k * n + k].abs();
             for i in k + 1..n {
                 let v = a[i * n + k].abs();
-                if v.total_cmp(&best).is_ge() {
+                if v.to_bits() >= best.to_bits() {
                     p = i;
                     best = v;
                 }
