@@ -43,6 +43,8 @@ pub struct Newton {
     cached_len: usize,
     rhs: Vec<f64>,
     step: Vec<f64>,
+    /// The loaded points of an iterate (scratch of the residual).
+    loaded: Vec<usize>,
 }
 
 impl Newton {
@@ -60,6 +62,7 @@ impl Newton {
             cached_len: 0,
             rhs: vec![0.0; n],
             step: vec![0.0; n],
+            loaded: Vec::with_capacity(n),
         }
     }
 
@@ -134,13 +137,27 @@ impl Newton {
         loop {
             // δ = g − H₀F (over the columns of the loaded points, on the rows that can touch),
             // R = F − p(δ).
+            // The loaded columns four at a time: each δ_i is read and written once for the four,
+            // and takes their terms in ascending order, as one column at a time would.
             self.delta[rows.clone()].copy_from_slice(&g[rows.clone()]);
-            for j in rows.clone() {
+            self.loaded.clear();
+            self.loaded.extend(rows.clone().filter(|&j| f[j] != 0.0));
+            let delta = &mut self.delta[rows.clone()];
+            let col = |j: usize| &h0.col_as_slice(j)[rows.clone()];
+            let mut four = self.loaded.chunks_exact(4);
+            for q in four.by_ref() {
+                let (c0, c1, c2, c3) = (col(q[0]), col(q[1]), col(q[2]), col(q[3]));
+                let (f0, f1, f2, f3) = (f[q[0]], f[q[1]], f[q[2]], f[q[3]]);
+                let m = delta.len();
+                let (c0, c1, c2, c3) = (&c0[..m], &c1[..m], &c2[..m], &c3[..m]);
+                for i in 0..m {
+                    delta[i] = delta[i] - c0[i] * f0 - c1[i] * f1 - c2[i] * f2 - c3[i] * f3;
+                }
+            }
+            for &j in four.remainder() {
                 let fj = f[j];
-                if fj != 0.0 {
-                    for (d, h) in self.delta[rows.clone()].iter_mut().zip(&h0.col_as_slice(j)[rows.clone()]) {
-                        *d -= h * fj;
-                    }
+                for (d, h) in delta.iter_mut().zip(col(j)) {
+                    *d -= h * fj;
                 }
             }
             let mut worst = 0.0f64;
