@@ -633,7 +633,6 @@ mod kernels {
         advance_body(er, ei, w, f, yr, yi)
     }
 
-
     #[cfg(target_arch = "x86_64")]
     use crate::cpu::has_avx2;
 

@@ -187,7 +187,7 @@ impl Compliances {
     }
 
     /// The plane case (blocks y, x; one tangent) in one pass per column: both passes of
-    /// [`Compliances::rebuild_body`]'s general loop fused over the rows, the four Cartesian
+    /// [`Compliances::rebuild_general`] fused over the rows, the four Cartesian
     /// column segments of point j read once for the four products. The operations are the
     /// general loop's, in its order (`W` summed from 0 over x then y; a zero component adds
     /// `0.0 + h·0 = 0.0`, as skipping it leaves 0), so the same bits for a finite H₀.

@@ -21,24 +21,33 @@ use std::sync::Mutex;
 /// road normals.
 const GENERAL_STEP_WEIGHT: f64 = 5.5;
 
+/// At most this many road samples per run for [`cost_key`]: a long run's key costs no more
+/// than a short one's.
+const MAX_SLOPE_SAMPLES: usize = 100_000;
+
 /// The ranking key of a run: (work per run, road input rate), both larger for costlier runs.
+/// The road's slope is taken from heights at its own spacing along the run's travel (a
+/// coarser one past 100 000 samples), so the key reads only the part of the road the
+/// run covers.
 pub fn cost_key(sim: &Simulation) -> (f64, f64) {
     let general = if sim.dirs > 1 { GENERAL_STEP_WEIGHT } else { 1.0 };
     let work = sim.n_steps as f64 * sim.points.len() as f64 * sim.foh.n_states() as f64 * general;
     let travel = sim.speed_m_per_s * sim.n_steps as f64 * sim.dt_s;
-    let (s, h) = sim.road.centre_line();
-    let (lo, hi) = (sim.s0_m, sim.s0_m + travel);
-    let (mut sum, mut count) = (0.0, 0usize);
-    for k in 1..s.len() {
-        if s[k] < lo || s[k - 1] > hi || s[k] <= s[k - 1] {
-            continue;
-        }
-        let slope = (h[k] - h[k - 1]) / (s[k] - s[k - 1]);
-        sum += slope * slope;
-        count += 1;
+    let steps = ((travel / sim.road.spacing_m()).ceil() as usize).clamp(1, MAX_SLOPE_SAMPLES);
+    let ds = travel / steps as f64;
+    if !(ds > 0.0) {
+        return (work, 0.0);
     }
-    let rms_slope = if count > 0 { (sum / count as f64).sqrt() } else { 0.0 };
-    (work, sim.speed_m_per_s * rms_slope)
+    let height = |k: usize| sim.road.height_m(sim.s0_m + k as f64 * ds, 0.0);
+    let mut sum = 0.0;
+    let mut last = height(0);
+    for k in 1..=steps {
+        let h = height(k);
+        let slope = (h - last) / ds;
+        sum += slope * slope;
+        last = h;
+    }
+    (work, sim.speed_m_per_s * (sum / steps as f64).sqrt())
 }
 
 /// The indices of `keys` costliest first (ties keep their order).
