@@ -4,7 +4,7 @@
 //! step refreshes in time.
 
 use crate::util;
-use rolltyre::contact::reach::ReachStats;
+use rolltyre::contact::reach::{ReachStats, LOOKAHEAD_STEPS};
 use rolltyre::contact::simulate::RunOutput;
 
 /// The run of `sets` with the reach and with every point at every step (its oracle).
@@ -53,7 +53,7 @@ fn skipping_the_points_clear_of_the_road_gives_the_full_steps_forces_to_the_bit(
 #[test]
 fn a_cleat_ahead_of_the_patch_fails_the_bound_and_the_step_refreshes_in_time() {
     // A 10 mm cleat at 30 km/h: the front points, clear of the level road, meet it before the
-    // loaded ones do; their bound (the road's highest node over the next 64 steps' travel)
+    // loaded ones do; their bound (the road's highest node over the next LOOKAHEAD_STEPS' travel)
     // must take them back in before they touch.
     let road = "road={ spacing_m = 0.001, lead_in_m = 1.0, section = [{ kind = \"cleat\", height_m = 0.01, length_m = 0.02 }, { kind = \"flat\", length_m = 5.0 }] }";
     let (fast, full) = both(&["speed_kmh=30", road, "duration_s=0.25", "road_start_m=0.85"]);
@@ -62,8 +62,9 @@ fn a_cleat_ahead_of_the_patch_fails_the_bound_and_the_step_refreshes_in_time() {
     let before = full.records[0].contact_force_n;
     assert!(peak > 1.3 * before, "the cleat was not met: peak contact force {peak:.0} N against {before:.0} N at the start");
     assert!(s.skipped > s.point_steps / 4, "cleat: the reach skipped only {} of {} point-steps", s.skipped, s.point_steps);
-    // More refreshes than the travel alone asks for (one per 64 steps): the cleat failed bounds.
-    let travel = fast.records.len() / 64 + 1;
+    // More refreshes than the travel alone asks for (one per LOOKAHEAD_STEPS steps): the cleat
+    // failed bounds.
+    let travel = fast.records.len() / LOOKAHEAD_STEPS as usize + 1;
     assert!(s.refreshes > travel, "cleat: {} refreshes, the travel alone makes {travel} ({s:?})", s.refreshes);
 }
 

@@ -17,7 +17,7 @@
 //! ḡ_i^n = R_i − h_hub − Y_i − r_i^m + ‖c_i‖₂ δ_n,   δ_n = ‖y^n − y^m‖₂ (2n flops per step).
 //! ```
 //!
-//! A point unloaded at the refresh whose `ḡ_i ≤ −(MARGIN_M + ROOM_M)` then is *far* while its
+//! A point unloaded at the refresh whose `ḡ_i ≤ −(MARGIN_M + room_i)` then is *far* while its
 //! `ḡ_i ≤ −MARGIN_M` (a refresh when not): the step skips its response and its road query
 //! and gives the solve the gap −∞ (out of contact). After the solve, the
 //! forces' own displacement there, `|(H₀F)_i| ≤ max_j |H₀_ij| ΣF`, is checked to keep it clear
@@ -25,6 +25,14 @@
 //! refresh). The solve then meets the same system as the full step (a far point is out of
 //! contact in both and its force stays zero), so the forces are those of the full step; the
 //! tests check it to the bit. [`Simulation::every_point`] is the oracle: every point at every step.
+//!
+//! **The room.** `room_i` is how far point i's response may move before its bound fails: too
+//! little, and the bounds fail and refresh often; too much, and points that cannot touch are
+//! computed at every step. It is taken from the run's own motion: `ROOM_SAFETY · ρ_i · δ̂`,
+//! with `δ̂` the largest δ of the last interval between refreshes (twice it when a bound
+//! ended that interval early), at most [`ROOM_M`] (the first interval's, before any motion is
+//! known). Whatever the room, the bound is checked at every step, so it moves the cost, never
+//! the forces.
 
 use super::foh::{FohModal, StepState};
 use super::simulate::Simulation;
@@ -35,13 +43,19 @@ use faer::Mat;
 /// the default ring), so that the check after the solve rarely fails.
 pub const MARGIN_M: f64 = 1e-3;
 
-/// How much further below a point's bound must be at a refresh to count as far: the room its
-/// response has to move (`ρ_i δ`) before the bound fails and forces a refresh.
+/// How much further below a point's bound must be at a refresh to count as far, at most: the
+/// room its response has to move (`ρ_i δ`) before the bound fails and forces a refresh (see
+/// the module doc for the room each refresh takes).
 pub const ROOM_M: f64 = 3e-3;
 
+/// The room's factor over the motion of the last interval, `ρ_i δ̂`.
+pub const ROOM_SAFETY: f64 = 1.5;
+
 /// The travel over which a refresh's road bounds hold, in steps: longer bounds fewer
-/// refreshes but a rougher road ceiling.
-pub const LOOKAHEAD_STEPS: f64 = 64.0;
+/// refreshes but a rougher road ceiling. 16 by instructions per step on class C
+/// (docs/performance.md): on the 3D patch 284 k at 64, 273 k at 32, 259 k at 16, 251 k at 8,
+/// 261 k at 4; on the ring 41.3 k at 64, 41.1 k at 32, 41.3 k at 16, 42.1 k at 8.
+pub const LOOKAHEAD_STEPS: f64 = 16.0;
 
 /// Counts over a run, for the bench and the tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -69,8 +83,11 @@ pub struct Reach {
     bound: Vec<f64>,
     far: Vec<usize>,
     near: Vec<usize>,
-    /// δ of this step (0 at a refresh).
+    /// δ of this step (0 at a refresh), its largest value since the last refresh, and the
+    /// δ̂ the room is taken from (∞ before the first interval: the room is then `ROOM_M`).
     delta: f64,
+    peak: f64,
+    expected: f64,
     /// No refresh yet.
     stale: bool,
     /// This step refreshed: every gap is the full step's, none is −∞.
@@ -103,6 +120,8 @@ impl Reach {
             far: Vec::with_capacity(nc),
             near: Vec::with_capacity(nc),
             delta: 0.0,
+            peak: 0.0,
+            expected: f64::INFINITY,
             stale: true,
             refreshed: false,
             stats: ReachStats::default(),
@@ -132,8 +151,15 @@ impl Reach {
                 d2 += (a - c) * (a - c) + (b - e) * (b - e);
             }
             self.delta = d2.sqrt() * (1.0 + 1e-9);
+            self.peak = self.peak.max(self.delta);
             // NaN fails the test too, and refreshes: the full step's guards then see it.
             fresh = !self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta <= -MARGIN_M);
+            if fresh {
+                self.end_interval(true);
+            } else if moved + sim.speed_m_per_s * sim.dt_s > self.lookahead_m {
+                // The interval's last step (the next one refreshes by the travel).
+                self.end_interval(false);
+            }
         }
         if fresh {
             self.refresh(sim, y, s_hub, hub, f_prev, r, g);
@@ -167,8 +193,9 @@ impl Reach {
             g[i] = sim.road_under_point(i, s_hub) - hub - pts.y_m[i] - r[i];
             let (s, z) = (s_hub + pts.x_m[i], sc.road_offset_m + pts.z_m[i]);
             let ceiling = sim.road.geometry.height_ceiling_m(s - hl, s + hl + self.lookahead_m, z - hw, z + hw);
+            let room = self.room(i);
             match ceiling.map(|c| c - hub - pts.y_m[i] - r[i]) {
-                Some(bound) if f_prev[i] == 0.0 && bound <= -MARGIN_M - ROOM_M => {
+                Some(bound) if f_prev[i] == 0.0 && bound <= -MARGIN_M - room => {
                     self.bound[i] = bound;
                     self.far.push(i);
                 }
@@ -179,9 +206,22 @@ impl Reach {
         self.y_im.copy_from_slice(&y.im);
         self.s_ref = s_hub;
         self.delta = 0.0;
+        self.peak = 0.0;
         self.stale = false;
         self.refreshed = true;
         self.stats.refreshes += 1;
+    }
+
+    /// The motion of the interval that ends sizes the next one's room: its largest δ, or twice
+    /// that when a bound failed (`by_bound`: the motion outgrew the room).
+    fn end_interval(&mut self, by_bound: bool) {
+        self.expected = if by_bound { 2.0 * self.peak } else { self.peak };
+    }
+
+    /// Point i's room at a refresh, m: `ROOM_SAFETY ρ_i δ̂`, at most `ROOM_M` (and `ROOM_M`
+    /// before any interval has ended; a NaN δ̂ gives `ROOM_M` too).
+    fn room(&self, i: usize) -> f64 {
+        ROOM_M.min(ROOM_SAFETY * self.rho[i] * self.expected)
     }
 
     /// After the solve: whether the forces `f` keep every far point out of contact with its
@@ -219,10 +259,37 @@ mod tests {
             far: vec![0],
             near: vec![1],
             delta,
+            peak: delta,
+            expected: f64::INFINITY,
             stale: false,
             refreshed: false,
             stats: ReachStats::default(),
         }
+    }
+
+    #[test]
+    fn the_room_follows_the_last_intervals_motion_and_doubles_when_a_bound_ended_it() {
+        // ρ = 2 (point 0) and 1 (point 1).
+        let mut r = one_far_point(-1.5e-3, 2.0, 1e-7, 0.0);
+        assert_eq!(r.room(0), ROOM_M, "before any interval: got {}, expected ROOM_M", r.room(0));
+        // An interval that ran its travel with δ at most 1e-4: 1.5 · 2 · 1e-4 = 3e-4 m.
+        r.peak = 1e-4;
+        r.end_interval(false);
+        let (got, expected) = (r.room(0), ROOM_SAFETY * 2.0 * 1e-4);
+        assert!((got - expected).abs() <= 1e-18, "by travel: got {got}, expected {expected}");
+        assert!((r.room(1) - ROOM_SAFETY * 1e-4).abs() <= 1e-18, "point 1: got {}", r.room(1));
+        // A bound ended it at δ = 2e-4: twice that, 1.5 · 2 · 4e-4 = 1.2e-3 m.
+        r.peak = 2e-4;
+        r.end_interval(true);
+        let (got, expected) = (r.room(0), ROOM_SAFETY * 2.0 * 4e-4);
+        assert!((got - expected).abs() <= 1e-18, "by a bound: got {got}, expected {expected}");
+        // Large motion is capped at ROOM_M, and a NaN δ gives ROOM_M.
+        r.peak = 1.0;
+        r.end_interval(false);
+        assert_eq!(r.room(0), ROOM_M, "capped: got {}", r.room(0));
+        r.peak = f64::NAN;
+        r.end_interval(true);
+        assert_eq!(r.room(0), ROOM_M, "NaN: got {}", r.room(0));
     }
 
     #[test]
