@@ -9,7 +9,8 @@
 //! of the README) runs instead the modal path on that base with an exact contact patch
 //! (`ROLLTYRE_BENCH_PATCH`, default `40x10`), truncated to each of `ROLLTYRE_BENCH_MODES`
 //! (default 100,300; sizes above the base's count are skipped), 2 % modal damping, 60 km/h,
-//! 3 kN over the default ISO 8608 class C road, `ROLLTYRE_BENCH_DURATION` s (default 0.2 s),
+//! 3 kN over the default ISO 8608 class C road from 3 m (past its level lead-in),
+//! `ROLLTYRE_BENCH_DURATION` s (default 0.2 s),
 //! the sample rate 2.5 × the highest kept frequency (at least 20 kHz). Without the variable,
 //! or when the file is absent, these cases are skipped with a note.
 use rolltyre::scenario::Scenario;
@@ -59,9 +60,11 @@ fn main() {
             // The same case with the reach's oracle: every point at every step.
             let e = timed_run_with(&sets, true);
             println!(
-                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps; every point at every step: {:.3} s CPU, real-time factor {:.1} (CPU), {:.0} ns/step",
+                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps, Newton on {:.1} rows per step ({} solves again over the span); every point at every step: {:.3} s CPU, real-time factor {:.1} (CPU), {:.0} ns/step",
                 100.0 * t.skipped,
                 100.0 * t.refreshed,
+                t.newton_rows,
+                t.newton_retries,
                 e.cpu_s,
                 e.simulated_s / e.cpu_s,
                 e.cpu_s / e.steps as f64 * 1e9
@@ -146,6 +149,9 @@ fn bench_3d(path: &str, quick: bool) {
             "contact.footprint_half_width_m=0.004".into(),
             "load_n=3000.0".into(),
             "damping={ kind = \"modal\", ratio = 0.02 }".into(),
+            // On the class C road from the start, past the 2 m level lead-in (a run of 0.2 s
+            // from the default start would roll mostly on the level road).
+            "road_start_m=3.0".into(),
         ];
         let t = timed_run(&sets);
         println!(
@@ -158,9 +164,11 @@ fn bench_3d(path: &str, quick: bool) {
         if !every_point_only() {
             let e = timed_run_with(&sets, true);
             println!(
-                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps; every point at every step: real-time factor {:.2} (CPU), {:.1} µs CPU per step",
+                "  reach skipped {:.0} % of the point-steps, refreshed at {:.1} % of the steps, Newton on {:.1} rows per step ({} solves again over the span); every point at every step: real-time factor {:.2} (CPU), {:.1} µs CPU per step",
                 100.0 * t.skipped,
                 100.0 * t.refreshed,
+                t.newton_rows,
+                t.newton_retries,
                 e.simulated_s / e.cpu_s,
                 1e6 * e.cpu_s / e.steps as f64
             );
@@ -176,6 +184,9 @@ struct Timing {
     skipped: f64,
     /// The share of steps that refreshed the reach (computed every point).
     refreshed: f64,
+    /// Newton's rows per step with the reach, and the solves done again over the span.
+    newton_rows: f64,
+    newton_retries: usize,
     points: usize,
     rate_hz: f64,
     steps: usize,
@@ -269,9 +280,13 @@ fn timed_run_with(sets: &[String], every_point: bool) -> Timing {
     let cost = (sim.green.is_none() && sim.brush.is_none()).then(|| CostModel::of(&sim, &out));
     let skipped = out.reach.map_or(0.0, |r| r.skipped as f64 / r.point_steps.max(1) as f64);
     let refreshed = out.reach.map_or(0.0, |r| r.refreshes as f64 / steps.max(1) as f64);
+    let newton_rows = out.reach.map_or(0.0, |r| r.newton_rows as f64 / steps.max(1) as f64);
+    let newton_retries = out.reach.map_or(0, |r| r.newton_retries);
     Timing {
         skipped,
         refreshed,
+        newton_rows,
+        newton_retries,
         cost,
         points: sim.points.len(),
         rate_hz: 1.0 / sim.dt_s,

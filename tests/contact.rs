@@ -157,6 +157,40 @@ fn halving_the_time_step_changes_the_peak_contact_force_over_a_bump_by_under_hal
 }
 
 #[test]
+fn newton_over_rows_trimmed_by_a_force_cap_gives_the_full_solves_forces_to_the_bit_and_refuses_an_iterate_over_the_cap() {
+    // A gap closed in the middle of the window and open towards its ends: the rows whose gap no
+    // forces up to the cap can close, g_i + max_j |H₀_ij| cap <= 0, are left out.
+    let s = sim(&["speed_kmh=60", FLAT, "duration_s=0.001"]);
+    let n = s.points.len();
+    let h0 = &s.foh.h0;
+    let g: Vec<f64> = (0..n).map(|i| 0.003 * (1.0 - (i as f64 - n as f64 / 2.0).powi(2) / 40.0) + 1e-4 * (i as f64 * 1.7).sin()).collect();
+    let hmax: Vec<f64> = (0..n).map(|i| (0..n).map(|j| h0[(i, j)].abs()).fold(0.0, f64::max)).collect();
+    for law in [s.law, PenaltyLaw { stiffness: 3e7, exponent: 1.5 }] {
+        let mut full = vec![0.0; n];
+        let st = Newton::new(n, 1e-9, 100).solve(&law, &g, h0, &mut full);
+        assert!(st.converged, "γ = {}: the full solve: {st:?}", law.exponent);
+        let total: f64 = full.iter().sum();
+        let rows_for = |cap: f64| {
+            let can: Vec<usize> = (0..n).filter(|&i| g[i] + hmax[i] * cap * (1.0 + 1e-9) > 0.0).collect();
+            can[0]..can[can.len() - 1] + 1
+        };
+        let rows = rows_for(1.5 * total);
+        assert!(rows.len() < n - 4, "γ = {}: the cap left out only {} of {n} rows", law.exponent, n - rows.len());
+        let mut f = vec![0.0; n];
+        let st = Newton::new(n, 1e-9, 100).solve_capped(&law, None, &g, h0, &mut f, rows.clone(), 1.5 * total).expect("an iterate over 1.5 × the solution's total");
+        assert!(st.converged, "γ = {}: the trimmed solve: {st:?}", law.exponent);
+        for i in 0..n {
+            assert_eq!(f[i].to_bits(), full[i].to_bits(), "γ = {}: point {i}: got {:e} N over rows {rows:?}, expected {:e} N", law.exponent, f[i], full[i]);
+        }
+        // A cap below the solution's total: some iterate exceeds it, and the solve refuses.
+        let low = 0.5 * total;
+        let mut f = vec![0.0; n];
+        let got = Newton::new(n, 1e-9, 100).solve_capped(&law, None, &g, h0, &mut f, rows_for(low), low);
+        assert!(got.is_none(), "γ = {}: the cap {low:.0} N under the total {total:.0} N was not refused: {got:?}", law.exponent);
+    }
+}
+
+#[test]
 fn the_newton_solution_does_not_depend_on_the_start_guess() {
     let s = sim(&["speed_kmh=60", FLAT, "duration_s=0.001"]);
     let n = s.points.len();

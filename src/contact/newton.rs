@@ -97,6 +97,24 @@ impl Newton {
         }
     }
 
+    /// [`Newton::solve_on`] over `rows` that leave out points unloaded at the start whose gap
+    /// `g_i` is so far below the road that no forces summing (in absolute value) to at most
+    /// `cap` can bring them in: `g_i + max_j |H₀_ij| cap ≤ 0` (the caller's contract). Each
+    /// iterate's `Σ|F|` is checked against `cap`; while it holds, those points are out of
+    /// contact in the solve over all rows too, at every iterate, and the forces are that
+    /// solve's to the bit. `None` when an iterate exceeds `cap`: the caller solves again from
+    /// its start guess over all rows.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_capped(&mut self, law: &PenaltyLaw, laws: Option<&[PenaltyLaw]>, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
+        match laws {
+            Some(l) => {
+                let linear = l.iter().all(|l| l.is_linear());
+                self.solve_by_capped(|i| &l[i], linear, g, h0, f, rows, cap)
+            }
+            None => self.solve_by_capped(|_| law, law.is_linear(), g, h0, f, rows, cap),
+        }
+    }
+
     /// Forget the cached factorisations (the compliance `h0` changed, e.g. with the normals).
     pub fn clear_cache(&mut self) {
         self.cached_len = 0;
@@ -106,22 +124,31 @@ impl Newton {
     /// so the same bits: no fused multiply-adds, no reordered sums).
     #[inline(always)]
     fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
+        // Without a cap no iterate is refused.
+        self.solve_by_capped(law, linear, g, h0, f, rows, f64::INFINITY).expect("an infinite cap refuses no iterate")
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_by_capped<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked just above).
-            return unsafe { self.solve_avx2(law, linear, g, h0, f, rows) };
+            return unsafe { self.solve_avx2(law, linear, g, h0, f, rows, cap) };
         }
-        self.solve_body(law, linear, g, h0, f, rows)
+        self.solve_body(law, linear, g, h0, f, rows, cap)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn solve_avx2<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
-        self.solve_body(law, linear, g, h0, f, rows)
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn solve_avx2<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
+        self.solve_body(law, linear, g, h0, f, rows, cap)
     }
 
     #[inline(always)]
-    fn solve_body<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
+    #[allow(clippy::too_many_arguments)]
+    fn solve_body<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
         let n = g.len();
         // Beyond `rows` the points carry no force and stay clear (the caller's contract): their
         // residual, slope and step are 0, and the loops below run over `rows` alone.
@@ -142,6 +169,11 @@ impl Newton {
             self.delta[rows.clone()].copy_from_slice(&g[rows.clone()]);
             self.loaded.clear();
             self.loaded.extend(rows.clone().filter(|&j| f[j] != 0.0));
+            // The points left out of `rows` stay clear while Σ|F| ≤ cap (NaN refuses too: the
+            // solve over all rows then reports it).
+            if cap.is_finite() && !(self.loaded.iter().map(|&j| f[j].abs()).sum::<f64>() <= cap) {
+                return None;
+            }
             let delta = &mut self.delta[rows.clone()];
             let col = |j: usize| &h0.col_as_slice(j)[rows.clone()];
             let mut four = self.loaded.chunks_exact(4);
@@ -169,13 +201,13 @@ impl Newton {
                 worst = worst.max(self.resid[i].abs());
             }
             if !worst.is_finite() {
-                return NewtonStats { iterations: it, residual_n: worst, converged: false };
+                return Some(NewtonStats { iterations: it, residual_n: worst, converged: false });
             }
             if worst <= self.tol_n {
-                return NewtonStats { iterations: it, residual_n: worst, converged: true };
+                return Some(NewtonStats { iterations: it, residual_n: worst, converged: true });
             }
             if it >= self.max_iter {
-                return NewtonStats { iterations: it, residual_n: worst, converged: false };
+                return Some(NewtonStats { iterations: it, residual_n: worst, converged: false });
             }
             it += 1;
             // Inactive points: ΔF_i = −R_i.

@@ -67,7 +67,15 @@ pub struct ReachStats {
     /// Point-steps skipped, and point-steps in all.
     pub skipped: usize,
     pub point_steps: usize,
+    /// Rows of the Newton solves summed over the steps ([`Reach::newton_rows`]), and the
+    /// solves done again over the whole span because an iterate's forces exceeded the cap.
+    pub newton_rows: usize,
+    pub newton_retries: usize,
 }
+
+/// The cap on the forces of a step's Newton iterates, over the last step's total: the rows
+/// left out of the solve are those that no forces up to it can bring into contact.
+pub const NEWTON_CAP: f64 = 1.5;
 
 /// The reach of a run's patch: the far points and their bounds since the last refresh.
 pub struct Reach {
@@ -136,6 +144,27 @@ impl Reach {
             (Some(&a), Some(&b)) => a..b + 1,
             _ => 0..0,
         }
+    }
+
+    /// The rows of this step's Newton solve and the cap on its iterates' `Σ|F|`
+    /// ([`super::newton::Newton::solve_capped`]): within the span, from the first to the last
+    /// point that is loaded (`f_prev`) or whose gap `g_i` the forces' own displacement,
+    /// at most `max_j |H₀_ij| · cap` with `cap` = [`NEWTON_CAP`] times the last step's total,
+    /// could close. The others near the road are unloaded and stay so through the solve.
+    pub fn newton_rows(&mut self, g: &[f64], f_prev: &[f64]) -> (std::ops::Range<usize>, f64) {
+        let span = self.span();
+        // The loaded points lie in the span.
+        let cap = NEWTON_CAP * f_prev[span.clone()].iter().map(|v| v.abs()).sum::<f64>();
+        // A relative slack for the rounding of the residual's sum; NaN keeps a row in.
+        let reach = cap * (1.0 + 1e-9);
+        let h = &self.h0_row_max;
+        let can = |i: &usize| f_prev[*i] != 0.0 || !(g[*i] + h[*i] * reach <= 0.0);
+        let rows = match span.clone().find(can) {
+            Some(a) => a..span.clone().rev().find(can).map_or(a, |b| b) + 1,
+            None => span.start..span.start,
+        };
+        self.stats.newton_rows += rows.len();
+        (rows, cap)
     }
 
     /// This step's response `r` and gaps `g` (−∞ at the far points) with the hub at road

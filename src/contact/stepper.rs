@@ -245,8 +245,23 @@ impl<'a> Stepper<'a> {
             self.f.copy_from_slice(&self.f_prev);
             // Only the points that can reach the road take part (the others are unloaded and
             // stay so: the same forces to the bit).
-            let rows = self.reach.as_ref().map_or(0..nc, |r| r.span());
-            let mut st = self.newton.solve_on(&sim.law, sim.laws.as_deref(), &self.g, &self.h0, &mut self.f, rows);
+            // Of those, Newton's rows leave out the ends that even a larger total force
+            // could not bring in (the same forces to the bit; done again over the span if an
+            // iterate's forces exceed the cap).
+            let mut st = match self.reach.as_mut() {
+                Some(reach) => {
+                    let (rows, cap) = reach.newton_rows(&self.g, &self.f_prev);
+                    match self.newton.solve_capped(&sim.law, sim.laws.as_deref(), &self.g, &self.h0, &mut self.f, rows, cap) {
+                        Some(st) => st,
+                        None => {
+                            reach.stats.newton_retries += 1;
+                            self.f.copy_from_slice(&self.f_prev);
+                            self.newton.solve_on(&sim.law, sim.laws.as_deref(), &self.g, &self.h0, &mut self.f, reach.span())
+                        }
+                    }
+                }
+                None => self.newton.solve_on(&sim.law, sim.laws.as_deref(), &self.g, &self.h0, &mut self.f, 0..nc),
+            };
             if let Some(reach) = self.reach.as_mut() {
                 if st.converged && !reach.confirms(&self.f) {
                     reach.redo(sim, &self.y, s_hub, hub, &self.f_prev, &mut self.r, &mut self.g);
