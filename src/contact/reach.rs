@@ -17,8 +17,8 @@
 //! ḡ_i^n = R_i − h_hub − Y_i − r_i^m + ‖c_i‖₂ δ_n,   δ_n = ‖y^n − y^m‖₂ (2n flops per step).
 //! ```
 //!
-//! A point unloaded at the refresh whose `ḡ_i ≤ −(MARGIN_M + room_i)` then is *far* while its
-//! `ḡ_i ≤ −MARGIN_M` (a refresh when not): the step skips its response and its road query
+//! A point unloaded at the refresh whose `ḡ_i ≤ −(margin_i + room_i)` then is *far* while its
+//! `ḡ_i ≤ −margin_i` (a refresh when not): the step skips its response and its road query
 //! and gives the solve the gap −∞ (out of contact). After the solve, the
 //! forces' own displacement there, `|(H₀F)_i| ≤ max_j |H₀_ij| ΣF`, is checked to keep it clear
 //! ([`Reach::confirms`]); where any bound fails, the step is done again with every point (a
@@ -31,17 +31,28 @@
 //! computed at every step. It is taken from the run's own motion: `ROOM_SAFETY · ρ_i · δ̂`,
 //! with `δ̂` the largest δ of the last interval between refreshes (twice it when a bound
 //! ended that interval early), at most [`ROOM_M`] (the first interval's, before any motion is
-//! known). Whatever the room, the bound is checked at every step, so it moves the cost, never
-//! the forces.
+//! known). The margin is [`MARGIN_FORCE`] times the forces' own displacement bound
+//! `max_j |H₀_ij| ΣF` at the refresh's forces, between [`MARGIN_MIN_M`] and [`MARGIN_M`]. Whatever
+//! the room and the margin, the bounds are checked at every step and after every solve, so
+//! they move the cost, never the forces.
 
 use super::foh::{FohModal, StepState};
 use super::simulate::Simulation;
 use faer::Mat;
 
-/// How far below the road's reach a far point's gap bound must stay, m: far more than the
-/// forces' own displacement at a point out of contact (`max |H₀_ij| ΣF`, 0.1 mm at 3.5 kN on
-/// the default ring), so that the check after the solve rarely fails.
+/// How far below the road's reach a far point's gap bound must stay, m, at most: more than the
+/// forces' own displacement at a point out of contact (`max_j |H₀_ij| ΣF`, 0.1 mm at 3.5 kN on
+/// the default ring), so that the check after the solve rarely fails. Each refresh takes
+/// [`MARGIN_FORCE`] times that displacement at the last step's forces, between
+/// [`MARGIN_MIN_M`] and this.
 pub const MARGIN_M: f64 = 1e-3;
+
+/// A far point's margin over the forces' own displacement at the refresh: the check after the
+/// solve holds while the total force stays below this many times the refresh's.
+pub const MARGIN_FORCE: f64 = 3.0;
+
+/// The least margin, m (a tyre off the road at the refresh carries no force).
+pub const MARGIN_MIN_M: f64 = 1e-4;
 
 /// How much further below a point's bound must be at a refresh to count as far, at most: the
 /// room its response has to move (`ρ_i δ`) before the bound fails and forces a refresh (see
@@ -87,8 +98,10 @@ pub struct Reach {
     y_im: Vec<f64>,
     s_ref: f64,
     lookahead_m: f64,
-    /// `ḡ_i` without the `ρ_i δ` term, for the far points.
+    /// `ḡ_i` without the `ρ_i δ` term, for the far points, and how far below the road each
+    /// must stay (its margin, set at the refresh).
     bound: Vec<f64>,
+    margin: Vec<f64>,
     far: Vec<usize>,
     near: Vec<usize>,
     /// δ of this step (0 at a refresh), its largest value since the last refresh, and the
@@ -125,6 +138,7 @@ impl Reach {
             s_ref: 0.0,
             lookahead_m: LOOKAHEAD_STEPS * sim.speed_m_per_s * sim.dt_s,
             bound: vec![0.0; nc],
+            margin: vec![MARGIN_M; nc],
             far: Vec::with_capacity(nc),
             near: Vec::with_capacity(nc),
             delta: 0.0,
@@ -182,7 +196,7 @@ impl Reach {
             self.delta = d2.sqrt() * (1.0 + 1e-9);
             self.peak = self.peak.max(self.delta);
             // NaN fails the test too, and refreshes: the full step's guards then see it.
-            fresh = !self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta <= -MARGIN_M);
+            fresh = !self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta <= -self.margin[i]);
             if fresh {
                 self.end_interval(true);
             } else if moved + sim.speed_m_per_s * sim.dt_s > self.lookahead_m {
@@ -216,6 +230,7 @@ impl Reach {
         self.far.clear();
         self.near.clear();
         let (hl, hw) = (sim.half_length_m.abs(), sc.contact.footprint_half_width_m.abs());
+        let total: f64 = f_prev.iter().map(|v| v.abs()).sum();
         for i in 0..r.len() {
             // The gap, in the full step's order of operations (its bits), and its bound with the
             // ceiling in place of the road.
@@ -223,9 +238,11 @@ impl Reach {
             let (s, z) = (s_hub + pts.x_m[i], sc.road_offset_m + pts.z_m[i]);
             let ceiling = sim.road.geometry.height_ceiling_m(s - hl, s + hl + self.lookahead_m, z - hw, z + hw);
             let room = self.room(i);
+            let margin = MARGIN_M.min((MARGIN_FORCE * self.h0_row_max[i] * total).max(MARGIN_MIN_M));
             match ceiling.map(|c| c - hub - pts.y_m[i] - r[i]) {
-                Some(bound) if f_prev[i] == 0.0 && bound <= -MARGIN_M - room => {
+                Some(bound) if f_prev[i] == 0.0 && bound <= -margin - room => {
                     self.bound[i] = bound;
+                    self.margin[i] = margin;
                     self.far.push(i);
                 }
                 _ => self.near.push(i),
@@ -285,6 +302,7 @@ mod tests {
             s_ref: 0.0,
             lookahead_m: 0.0,
             bound: vec![bound, 0.0],
+            margin: vec![MARGIN_M; 2],
             far: vec![0],
             near: vec![1],
             delta,
