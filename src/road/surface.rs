@@ -450,9 +450,15 @@ impl Road {
         self.geometry.normal(s_m, z_m)
     }
 
-    /// See [`Geometry::footprint_height_m`].
+    /// See [`Geometry::footprint_height_m`]. The footprint mean over a profile (the default
+    /// road, queried at every contact point at every step) is inlined into the caller: the
+    /// same operations as through the general query, without its call.
     #[inline]
     pub fn footprint_height_m(&self, s_m: f64, z_m: f64, half_length_m: f64, half_width_m: f64, mode: FootprintMode) -> f64 {
+        if let (Geometry::Profile(p), FootprintMode::Average) = (&self.geometry, mode) {
+            let hl = half_length_m.abs();
+            return p.mean_m(s_m - hl, s_m + hl);
+        }
         self.geometry.footprint_height_m(s_m, z_m, half_length_m, half_width_m, mode)
     }
 
