@@ -88,13 +88,8 @@ impl Newton {
     /// candidate margin are; they are then left out of every loop and keep `f` = 0. The forces
     /// are those of the full solve, to the bit.
     pub fn solve_on(&mut self, law: &PenaltyLaw, laws: Option<&[PenaltyLaw]>, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
-        match laws {
-            Some(l) => {
-                let linear = l.iter().all(|l| l.is_linear());
-                self.solve_by(|i| &l[i], linear, g, h0, f, rows)
-            }
-            None => self.solve_by(|_| law, law.is_linear(), g, h0, f, rows),
-        }
+        // Without a cap no iterate is refused.
+        self.solve_capped(law, laws, g, h0, f, rows, f64::INFINITY).expect("an infinite cap refuses no iterate")
     }
 
     /// [`Newton::solve_on`] over `rows` that leave out points unloaded at the start whose gap

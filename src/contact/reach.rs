@@ -187,7 +187,12 @@ impl Reach {
         let nc = r.len();
         self.stats.point_steps += nc;
         let moved = s_hub - self.s_ref;
-        let mut fresh = self.stale || !(moved >= 0.0 && moved <= self.lookahead_m);
+        let travelled = !(moved >= 0.0 && moved <= self.lookahead_m);
+        if travelled && !self.stale {
+            // The interval ran its travel: its motion sizes the next room.
+            self.end_interval(false);
+        }
+        let mut fresh = self.stale || travelled;
         if !fresh {
             let mut d2 = 0.0;
             for ((a, b), (c, e)) in y.re.iter().zip(&y.im).zip(self.y_re.iter().zip(&self.y_im)) {
@@ -199,9 +204,6 @@ impl Reach {
             fresh = !self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta <= -self.margin[i]);
             if fresh {
                 self.end_interval(true);
-            } else if moved + sim.speed_m_per_s * sim.dt_s > self.lookahead_m {
-                // The interval's last step (the next one refreshes by the travel).
-                self.end_interval(false);
             }
         }
         if fresh {
