@@ -472,36 +472,46 @@ pub fn re_dot(a: &[c64], z: &[c64]) -> f64 {
 }
 
 /// The hot loops, written so that they vectorise, and compiled twice on x86-64: for the
-/// baseline and for AVX2 (chosen at run time). The partial sums are explicit (eight lanes) and
-/// no fused multiply-add is used, so both versions do the same operations in the same order
-/// and give bit-identical results on any machine.
+/// baseline and for AVX2 with fused multiply-adds (chosen at run time). The partial sums are
+/// explicit (four lanes, the real and imaginary products in their own sums) and every product
+/// is accumulated by a fused multiply-add (`f64::mul_add`, one rounding), so both versions do
+/// the same operations in the same order and give bit-identical results on any machine.
 mod kernels {
     use super::SplitMat;
 
-    const LANES: usize = 8;
+    const LANES: usize = 4;
 
-    /// `Re(a · y)`, the lanes of eight summed in order at the end: the sum every kernel
-    /// reproduces to the bit (the tests' oracle).
+    /// `Re(a · y) = Σ a_r y_r − Σ a_i y_i`, each sum in four lanes of fused multiply-adds, the
+    /// lanes' differences summed in order at the end: the sum every kernel reproduces to the
+    /// bit (the tests' oracle).
     #[inline(always)]
     pub fn re_dot_body(ar: &[f64], ai: &[f64], yr: &[f64], yi: &[f64]) -> f64 {
         let n = ar.len().min(ai.len()).min(yr.len()).min(yi.len());
         let (ar, ai, yr, yi) = (&ar[..n], &ai[..n], &yr[..n], &yi[..n]);
-        let mut acc = [0.0f64; LANES];
+        let (mut p, mut q) = ([0.0f64; LANES], [0.0f64; LANES]);
         let (mut car, mut cai, mut cyr, mut cyi) = (ar.chunks_exact(LANES), ai.chunks_exact(LANES), yr.chunks_exact(LANES), yi.chunks_exact(LANES));
         for (((a, b), c), d) in (&mut car).zip(&mut cai).zip(&mut cyr).zip(&mut cyi) {
             for l in 0..LANES {
-                acc[l] += a[l] * c[l] - b[l] * d[l];
+                p[l] = a[l].mul_add(c[l], p[l]);
+                q[l] = b[l].mul_add(d[l], q[l]);
             }
         }
-        let mut s = 0.0;
+        let (mut s, mut t) = (0.0f64, 0.0f64);
         for (((a, b), c), d) in car.remainder().iter().zip(cai.remainder()).zip(cyr.remainder()).zip(cyi.remainder()) {
-            s += a * c - b * d;
+            s = a.mul_add(*c, s);
+            t = b.mul_add(*d, t);
         }
-        let mut t = 0.0;
-        for a in acc {
-            t += a;
+        lanes_total(p, q, s, t)
+    }
+
+    /// The lanes' differences in order, then the remainder's: how every kernel ends its sum.
+    #[inline(always)]
+    fn lanes_total(p: [f64; LANES], q: [f64; LANES], s: f64, t: f64) -> f64 {
+        let mut total = 0.0;
+        for l in 0..LANES {
+            total += p[l] - q[l];
         }
-        t + s
+        total + (s - t)
     }
 
     /// `out[i] = Re(a_i · y)` for the rows `i` in `rows`.
@@ -521,11 +531,12 @@ mod kernels {
         }
     }
 
-    /// [`re_dot_body`] of four rows of `a` at once with AVX2: `y` is loaded once for the four,
-    /// and each row's sum runs in the same lanes and order as alone (the same bits: each lane
-    /// is `acc + (a·c − b·d)`, no fused multiply-add, the lanes summed in order at the end).
+    /// [`re_dot_body`] of four rows of `a` at once with AVX2 and FMA: `y` is loaded once for
+    /// the four, and each row's sums run in the same lanes and order as alone (the same bits:
+    /// each lane accumulates `a·c` and `b·d` by fused multiply-adds, the lanes combined in order
+    /// at the end).
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn re_dot4_avx2(a: &SplitMat, idx: [usize; 4], yr: &[f64], yi: &[f64]) -> [f64; 4] {
         use std::arch::x86_64::*;
         let c = a.cols;
@@ -537,37 +548,29 @@ mod kernels {
         let pr = idx.map(|i| a.re.as_ptr().add(i * c));
         let pi = idx.map(|i| a.im.as_ptr().add(i * c));
         let (py, pz) = (yr.as_ptr(), yi.as_ptr());
-        let mut acc = [[_mm256_setzero_pd(); 2]; 4];
+        let mut p = [_mm256_setzero_pd(); 4];
+        let mut q = [_mm256_setzero_pd(); 4];
         let mut k = 0;
         while k < full {
-            let c0 = _mm256_loadu_pd(py.add(k));
-            let c1 = _mm256_loadu_pd(py.add(k + 4));
-            let d0 = _mm256_loadu_pd(pz.add(k));
-            let d1 = _mm256_loadu_pd(pz.add(k + 4));
+            let cy = _mm256_loadu_pd(py.add(k));
+            let dz = _mm256_loadu_pd(pz.add(k));
             for r in 0..4 {
-                let a0 = _mm256_loadu_pd(pr[r].add(k));
-                let a1 = _mm256_loadu_pd(pr[r].add(k + 4));
-                let b0 = _mm256_loadu_pd(pi[r].add(k));
-                let b1 = _mm256_loadu_pd(pi[r].add(k + 4));
-                acc[r][0] = _mm256_add_pd(acc[r][0], _mm256_sub_pd(_mm256_mul_pd(a0, c0), _mm256_mul_pd(b0, d0)));
-                acc[r][1] = _mm256_add_pd(acc[r][1], _mm256_sub_pd(_mm256_mul_pd(a1, c1), _mm256_mul_pd(b1, d1)));
+                p[r] = _mm256_fmadd_pd(_mm256_loadu_pd(pr[r].add(k)), cy, p[r]);
+                q[r] = _mm256_fmadd_pd(_mm256_loadu_pd(pi[r].add(k)), dz, q[r]);
             }
             k += LANES;
         }
         let mut out = [0.0; 4];
         for r in 0..4 {
-            let mut lanes = [0.0f64; LANES];
-            _mm256_storeu_pd(lanes.as_mut_ptr(), acc[r][0]);
-            _mm256_storeu_pd(lanes.as_mut_ptr().add(4), acc[r][1]);
-            let mut s = 0.0;
+            let (mut pl, mut ql) = ([0.0f64; LANES], [0.0f64; LANES]);
+            _mm256_storeu_pd(pl.as_mut_ptr(), p[r]);
+            _mm256_storeu_pd(ql.as_mut_ptr(), q[r]);
+            let (mut s, mut t) = (0.0f64, 0.0f64);
             for j in full..n {
-                s += *pr[r].add(j) * yr[j] - *pi[r].add(j) * yi[j];
+                s = (*pr[r].add(j)).mul_add(yr[j], s);
+                t = (*pi[r].add(j)).mul_add(yi[j], t);
             }
-            let mut t = 0.0;
-            for v in lanes {
-                t += v;
-            }
-            out[r] = t + s;
+            out[r] = lanes_total(pl, ql, s, t);
         }
         out
     }
@@ -578,36 +581,36 @@ mod kernels {
         let (er, ei, yr, yi) = (&er[..n], &ei[..n], &mut yr[..n], &mut yi[..n]);
         for (((a, b), c), d) in yr.iter_mut().zip(yi.iter_mut()).zip(er).zip(ei) {
             let (x, y) = (*a, *b);
-            *a = c * x - d * y;
-            *b = c * y + d * x;
+            *a = c.mul_add(x, -(d * y));
+            *b = c.mul_add(y, d * x);
         }
         for (i, &fi) in f.iter().enumerate() {
             if fi != 0.0 {
                 let (wr, wi) = (&w.re[i * n..(i + 1) * n], &w.im[i * n..(i + 1) * n]);
                 for (y, w) in yr.iter_mut().zip(wr) {
-                    *y += w * fi;
+                    *y = w.mul_add(fi, *y);
                 }
                 for (y, w) in yi.iter_mut().zip(wi) {
-                    *y += w * fi;
+                    *y = w.mul_add(fi, *y);
                 }
             }
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn mat_re_dot_avx2(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
         picked_re_dot_avx2(a, a.rows.min(out.len()), |k| k, yr, yi, out)
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn rows_re_dot_avx2(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
         picked_re_dot_avx2(a, rows.len(), |k| rows[k], yr, yi, out)
     }
 
     /// `out[i] = Re(a_i · y)` for the rows `i = row(k)`, `k < count`: four at a time by
-    /// [`re_dot4_avx2`], the rest one by one.
+    /// [`re_dot4_avx2`], a rest of two or three rows padded to four, a single row alone.
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn picked_re_dot_avx2(a: &SplitMat, count: usize, row: impl Fn(usize) -> usize, yr: &[f64], yi: &[f64], out: &mut [f64]) {
@@ -620,26 +623,39 @@ mod kernels {
             }
             k += 4;
         }
-        for k in k..count {
-            let i = row(k);
-            let (ar, ai) = a.row(i);
-            out[i] = re_dot_body(ar, ai, yr, yi);
+        match count - k {
+            0 => {}
+            1 => {
+                let i = row(k);
+                let (ar, ai) = a.row(i);
+                out[i] = re_dot_body(ar, ai, yr, yi);
+            }
+            rest => {
+                // Two or three rows: the four-row kernel with the last row repeated (each row's
+                // lanes are its own, so the same bits), cheaper than two or three single rows.
+                let last = row(count - 1);
+                let idx = [row(k), row(k + 1), if rest == 3 { row(k + 2) } else { last }, last];
+                let v = re_dot4_avx2(a, idx, yr, yi);
+                for (i, v) in idx.into_iter().zip(v).take(rest) {
+                    out[i] = v;
+                }
+            }
         }
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn advance_avx2(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
         advance_body(er, ei, w, f, yr, yi)
     }
 
     #[cfg(target_arch = "x86_64")]
-    use crate::cpu::has_avx2;
+    use crate::cpu::has_avx2_fma;
 
     /// `out[i] = Re(a_i · y)` for every row of `a`.
     pub fn mat_re_dot(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
+        if has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { mat_re_dot_avx2(a, yr, yi, out) };
         }
@@ -649,7 +665,7 @@ mod kernels {
     /// `out[i] = Re(a_i · y)` for the rows `i` in `rows` (the other entries untouched).
     pub fn rows_re_dot(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
+        if has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { rows_re_dot_avx2(a, rows, yr, yi, out) };
         }
@@ -659,7 +675,7 @@ mod kernels {
     /// `y ← E ∘ y + Σ_i w_i f_i` (rows of `w` over the force index).
     pub fn advance(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if has_avx2() {
+        if has_avx2_fma() {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { advance_avx2(er, ei, w, f, yr, yi) };
         }
@@ -671,7 +687,7 @@ mod kernels {
 mod tests {
     use super::*;
 
-    /// A 13 × 21 matrix (21 = 2 full lanes of 8 and a remainder of 5) with entries of mixed
+    /// A 13 × 21 matrix (21 = 5 full lanes of 4 and a remainder of 1) with entries of mixed
     /// signs and magnitudes, so that a sum in another order would round differently.
     fn sample() -> (SplitMat, Vec<f64>, Vec<f64>) {
         let (rows, cols) = (13, 21);
@@ -701,15 +717,18 @@ mod tests {
         for (i, &got) in all.iter().enumerate() {
             assert_eq!(got.to_bits(), one(i).to_bits(), "mat_re_dot row {i}: got {got:e}, expected {:e}", one(i));
         }
-        // Picked rows in any order (a reach's near points); the others untouched.
-        let rows = [12usize, 0, 5, 6, 3, 9, 1];
-        let mut out = vec![-1.0; a.rows];
-        kernels::rows_re_dot(&a, &rows, &yr, &yi, &mut out);
-        for (i, &got) in out.iter().enumerate() {
-            if rows.contains(&i) {
-                assert_eq!(got.to_bits(), one(i).to_bits(), "rows_re_dot row {i}: got {got:e}, expected {:e}", one(i));
-            } else {
-                assert_eq!(got, -1.0, "rows_re_dot wrote row {i}, which was not picked");
+        // Picked rows in any order (a reach's near points), the others untouched: a block of
+        // four and a rest of three, two (padded to four) or one, and a rest alone.
+        let picks: [&[usize]; 5] = [&[12, 0, 5, 6, 3, 9, 1], &[12, 0, 5, 6, 3, 9], &[12, 0, 5, 6, 3], &[7, 2], &[4, 11, 8]];
+        for rows in picks {
+            let mut out = vec![-1.0; a.rows];
+            kernels::rows_re_dot(&a, rows, &yr, &yi, &mut out);
+            for (i, &got) in out.iter().enumerate() {
+                if rows.contains(&i) {
+                    assert_eq!(got.to_bits(), one(i).to_bits(), "rows_re_dot {rows:?} row {i}: got {got:e}, expected {:e}", one(i));
+                } else {
+                    assert_eq!(got, -1.0, "rows_re_dot {rows:?} wrote row {i}, which was not picked");
+                }
             }
         }
         // And the single-row sum is the plain Σ Re(a_j y_j) up to round-off.

@@ -115,8 +115,9 @@ impl Newton {
         self.cached_len = 0;
     }
 
-    /// The solve, built for AVX2 where the CPU has it (the same operations in the same order,
-    /// so the same bits: no fused multiply-adds, no reordered sums).
+    /// The solve, built for AVX2 and FMA where the CPU has them (the same operations in the
+    /// same order, so the same bits: the residual's fused multiply-adds are `f64::mul_add` in
+    /// the baseline build, and no sum is reordered).
     #[inline(always)]
     fn solve_by<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>) -> NewtonStats {
         // Without a cap no iterate is refused.
@@ -127,15 +128,15 @@ impl Newton {
     #[allow(clippy::too_many_arguments)]
     fn solve_by_capped<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
         #[cfg(target_arch = "x86_64")]
-        if crate::cpu::has_avx2() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+        if crate::cpu::has_avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { self.solve_avx2(law, linear, g, h0, f, rows, cap) };
         }
         self.solve_body(law, linear, g, h0, f, rows, cap)
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     #[allow(clippy::too_many_arguments)]
     unsafe fn solve_avx2<'l>(&mut self, law: impl Fn(usize) -> &'l PenaltyLaw, linear: bool, g: &[f64], h0: &Mat<f64>, f: &mut [f64], rows: std::ops::Range<usize>, cap: f64) -> Option<NewtonStats> {
         self.solve_body(law, linear, g, h0, f, rows, cap)
@@ -177,14 +178,15 @@ impl Newton {
                 let (f0, f1, f2, f3) = (f[q[0]], f[q[1]], f[q[2]], f[q[3]]);
                 let m = delta.len();
                 let (c0, c1, c2, c3) = (&c0[..m], &c1[..m], &c2[..m], &c3[..m]);
+                let (f0, f1, f2, f3) = (-f0, -f1, -f2, -f3);
                 for i in 0..m {
-                    delta[i] = delta[i] - c0[i] * f0 - c1[i] * f1 - c2[i] * f2 - c3[i] * f3;
+                    delta[i] = c3[i].mul_add(f3, c2[i].mul_add(f2, c1[i].mul_add(f1, c0[i].mul_add(f0, delta[i]))));
                 }
             }
             for &j in four.remainder() {
-                let fj = f[j];
+                let fj = -f[j];
                 for (d, h) in delta.iter_mut().zip(col(j)) {
-                    *d -= h * fj;
+                    *d = h.mul_add(fj, *d);
                 }
             }
             let mut worst = 0.0f64;
@@ -221,7 +223,8 @@ impl Newton {
                 slot.act.clear();
                 slot.act.extend(rows.clone().filter(|&i| self.mask[i]));
                 let na = slot.act.len();
-                let j = slot.lu.matrix_mut(na);
+                // Every entry is written below.
+                let j = slot.lu.matrix_to_fill(na);
                 for (b, &cb) in slot.act.iter().enumerate() {
                     let col = h0.col_as_slice(cb);
                     for (a, &ra) in slot.act.iter().enumerate() {
@@ -299,6 +302,15 @@ impl SmallLu {
         self.piv.clear();
         self.piv.resize(n, 0);
         &mut self.lu
+    }
+
+    /// The row-major n × n matrix to fill, every entry of it, for [`SmallLu::factor`]: as
+    /// [`SmallLu::matrix_mut`] without zeroing (the entries hold what was there before).
+    pub fn matrix_to_fill(&mut self, n: usize) -> &mut [f64] {
+        self.n = n;
+        self.lu.resize(n * n, 0.0);
+        self.piv.resize(n, 0);
+        &mut self.lu[..n * n]
     }
 
     /// Factorise the matrix in place.
