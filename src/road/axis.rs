@@ -12,6 +12,25 @@ pub enum Axis {
 /// Relative tolerance under which explicit positions count as uniformly spaced.
 const UNIFORM_REL_TOL: f64 = 1e-6;
 
+/// [`Axis::locate`] on a uniform axis (`n` nodes from `first`, `step` apart): the cell and the
+/// fraction in it, `x` clamped to the axis.
+#[inline(always)]
+pub fn locate_uniform(x: f64, first: f64, step: f64, n: usize) -> (usize, f64) {
+    let f = (x - first) / step;
+    if !(f > 0.0) {
+        // also catches NaN: hold the first value
+        return (0, 0.0);
+    }
+    // ⌊f⌋ ≥ n − 1 exactly when f ≥ n − 1 (an integer, exact in f64): hold the last value.
+    if f >= (n - 1) as f64 {
+        return (n - 2, 1.0);
+    }
+    // SAFETY: 0 < f < n − 1 ≤ usize::MAX, finite, so its truncation fits (as `f as usize`,
+    // without the saturating checks).
+    let i: usize = unsafe { f.to_int_unchecked() };
+    (i, f - i as f64)
+}
+
 impl Axis {
     /// A uniform axis when `x` is evenly spaced (to 1e-6 of the step), else explicit nodes.
     /// The caller guarantees `x.len() >= 2` and strictly increasing values.
@@ -73,19 +92,7 @@ impl Axis {
     #[inline]
     pub fn locate(&self, x: f64) -> (usize, f64) {
         match self {
-            Axis::Uniform { first, step, n } => {
-                let f = (x - first) / step;
-                if !(f > 0.0) {
-                    // also catches NaN: hold the first value
-                    return (0, 0.0);
-                }
-                let i = f as usize;
-                if i >= n - 1 {
-                    (n - 2, 1.0)
-                } else {
-                    (i, f - i as f64)
-                }
-            }
+            Axis::Uniform { first, step, n } => locate_uniform(x, *first, *step, *n),
             Axis::Nodes(v) => {
                 let n = v.len();
                 if !(x > v[0]) {

@@ -7,7 +7,7 @@
 //! is clamped), except where a [`Border`] mode from an OpenCRG file says otherwise; the contact
 //! stage checks `s_range_m()` before rolling.
 
-use super::axis::Axis;
+use super::axis::{locate_uniform, Axis};
 use super::mesh::MeshRoad;
 
 /// What a grid returns beyond its sampled range along one axis (OpenCRG `BORDER_MODE_U/V`).
@@ -122,6 +122,9 @@ impl Profile {
     /// rule over the breakpoints ([`Axis::for_each_break`]) is the oracle it is tested against.
     #[inline]
     pub fn mean_m(&self, a: f64, b: f64) -> f64 {
+        if let Axis::Uniform { first, step, n } = self.s {
+            return self.mean_uniform_m(a, b, first, step, n);
+        }
         let (lo, hi) = (self.s.first(), self.s.last());
         let (a, b) = (a.clamp(lo, hi), b.clamp(lo, hi));
         if !(b > a) {
@@ -141,6 +144,33 @@ impl Profile {
         } else {
             for i in ia + 1..ib {
                 sum += 0.5 * (h[i] + h[i + 1]) * self.s.cell_width(i);
+            }
+        }
+        sum / (b - a)
+    }
+
+    /// [`Profile::mean_m`] on a uniform axis, with its operations in its order (the same
+    /// bits) and the axis matched once: the contact step's query on a generated road.
+    #[inline(always)]
+    fn mean_uniform_m(&self, a: f64, b: f64, first: f64, step: f64, n: usize) -> f64 {
+        let last = first + step * (n - 1) as f64;
+        let (a, b) = (a.clamp(first, last), b.clamp(first, last));
+        let h = &self.height_m;
+        let at = |i: usize, f: f64| h[i] + f * (h[i + 1] - h[i]);
+        let (ia, fa) = locate_uniform(a, first, step, n);
+        if !(b > a) {
+            return at(ia, fa);
+        }
+        let (ib, fb) = locate_uniform(b, first, step, n);
+        if ia == ib {
+            return 0.5 * (at(ia, fa) + at(ib, fb));
+        }
+        let mut sum = 0.5 * (at(ia, fa) + h[ia + 1]) * (1.0 - fa) * step + 0.5 * (h[ib] + at(ib, fb)) * fb * step;
+        if ib - ia > 64 {
+            sum += self.cumulative_m2[ib] - self.cumulative_m2[ia + 1];
+        } else {
+            for i in ia + 1..ib {
+                sum += 0.5 * (h[i] + h[i + 1]) * step;
             }
         }
         sum / (b - a)
