@@ -14,9 +14,15 @@ use super::{ContactError, ContactPoints};
 /// the vertical block, so that the check is on the tyre's deformation, not on the rim's rigid
 /// motion (which may be large on a real road).
 pub fn check_response(r: &[f64], rim_y: f64, points: &ContactPoints, t_s: f64, step: usize) -> Result<(), ContactError> {
+    check_response_at(r, 0..r.len(), rim_y, points, t_s, step)
+}
+
+/// [`check_response`] on the entries `rows` of `r` alone (a reach's near points, whose
+/// responses are this step's; the others are those of its last refresh, checked then).
+pub fn check_response_at(r: &[f64], rows: impl IntoIterator<Item = usize>, rim_y: f64, points: &ContactPoints, t_s: f64, step: usize) -> Result<(), ContactError> {
     let nc = points.len();
     let deformation = |i: usize, v: f64| if i < nc { v - rim_y } else { v };
-    match r.iter().enumerate().find(|(i, v)| !(deformation(*i, **v).abs() < points.y_m[*i % nc].abs())) {
+    match rows.into_iter().map(|i| (i, &r[i])).find(|(i, v)| !(deformation(*i, **v).abs() < points.y_m[*i % nc].abs())) {
         None => Ok(()),
         Some((i, v)) => {
             let point = i % nc;

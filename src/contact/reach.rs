@@ -102,6 +102,10 @@ pub struct Reach {
     /// must stay (its margin, set at the refresh).
     bound: Vec<f64>,
     margin: Vec<f64>,
+    /// The total force up to which a step that kept its far points (each `ḡ_i ≤ −margin_i`)
+    /// needs no check after the solve: `min_i margin_i / max_j |H₀_ij|` over the far points,
+    /// less 1e-9 of it for the rounding (then `max_j |H₀_ij| ΣF ≤ margin_i` for each).
+    total_ok: f64,
     far: Vec<usize>,
     near: Vec<usize>,
     /// δ of this step (0 at a refresh), its largest value since the last refresh, and the
@@ -139,6 +143,7 @@ impl Reach {
             lookahead_m: LOOKAHEAD_STEPS * sim.speed_m_per_s * sim.dt_s,
             bound: vec![0.0; nc],
             margin: vec![MARGIN_M; nc],
+            total_ok: 0.0,
             far: Vec::with_capacity(nc),
             near: Vec::with_capacity(nc),
             delta: 0.0,
@@ -233,6 +238,7 @@ impl Reach {
         self.near.clear();
         let (hl, hw) = (sim.half_length_m.abs(), sc.contact.footprint_half_width_m.abs());
         let total: f64 = f_prev.iter().map(|v| v.abs()).sum();
+        let mut total_ok = f64::INFINITY;
         for i in 0..r.len() {
             // The gap, in the full step's order of operations (its bits), and its bound with the
             // ceiling in place of the road.
@@ -246,10 +252,12 @@ impl Reach {
                     self.bound[i] = bound;
                     self.margin[i] = margin;
                     self.far.push(i);
+                    total_ok = total_ok.min(margin / self.h0_row_max[i]);
                 }
                 _ => self.near.push(i),
             }
         }
+        self.total_ok = total_ok * (1.0 - 1e-9);
         self.y_re.copy_from_slice(&y.re);
         self.y_im.copy_from_slice(&y.im);
         self.s_ref = s_hub;
@@ -280,7 +288,18 @@ impl Reach {
             return true;
         }
         let total: f64 = f.iter().sum();
+        // Within `total_ok` the gaps' test at the start of the step implies this one
+        // (`ḡ_i + ρ_i δ ≤ −margin_i` and `max_j |H₀_ij| ΣF ≤ margin_i`).
+        if total <= self.total_ok {
+            return true;
+        }
         self.far.iter().all(|&i| self.bound[i] + self.rho[i] * self.delta + self.h0_row_max[i] * total <= 0.0)
+    }
+
+    /// The points whose response this step computed: every point after a refresh, else the
+    /// near ones (the far points keep the responses of the refresh).
+    pub fn computed(&self) -> Option<&[usize]> {
+        (!self.refreshed).then_some(&self.near[..])
     }
 
     /// The step again with every point (the check after the solve failed).
@@ -305,6 +324,7 @@ mod tests {
             lookahead_m: 0.0,
             bound: vec![bound, 0.0],
             margin: vec![MARGIN_M; 2],
+            total_ok: MARGIN_M / h0_row_max * (1.0 - 1e-9),
             far: vec![0],
             near: vec![1],
             delta,
@@ -348,6 +368,18 @@ mod tests {
         let r = one_far_point(-1.5e-3, 2.0, 1e-7, 1e-4);
         assert!(r.confirms(&[0.0, 5000.0]), "5 kN: ḡ = -0.8 mm should confirm");
         assert!(!r.confirms(&[0.0, 15000.0]), "15 kN: ḡ = +0.2 mm should not confirm");
+        // Above `total_ok` (10 kN here) by the full check: 12 kN gives −0.1 mm.
+        assert!(r.total_ok < 12000.0, "total_ok {} should be below 12 kN", r.total_ok);
+        assert!(r.confirms(&[0.0, 12000.0]), "12 kN: ḡ = -0.1 mm should confirm");
+        // Up to `total_ok` the full check holds wherever the gaps' test did, its worst case
+        // being ḡ + ρδ = −margin exactly.
+        let w = one_far_point(-MARGIN_M - 2.0 * 1e-4, 2.0, 1e-7, 1e-4);
+        assert!(w.bound[0] + w.rho[0] * w.delta <= -w.margin[0], "the case must pass the gaps' test");
+        for k in 0..=1000 {
+            let t = w.total_ok * k as f64 / 1000.0;
+            let full = w.bound[0] + w.rho[0] * w.delta + w.h0_row_max[0] * t;
+            assert!(full <= 0.0, "total {t} N within total_ok {}: the full check gives {full:e} > 0", w.total_ok);
+        }
         // A refreshed step computed every point: nothing to confirm.
         let mut r = r;
         r.refreshed = true;

@@ -224,7 +224,11 @@ impl<'a> Stepper<'a> {
             let s_hub = sim.s0_m + sim.speed_m_per_s * t;
             reach.gaps(sim, &self.y, s_hub, sim.statics.hub_height_m, &self.f_prev, &mut self.r, &mut self.g);
         }
-        guards::check_response(&self.r, rim_y, &sim.points, t, n)?;
+        match self.reach.as_ref().and_then(|r| r.computed()) {
+            // The far points' responses are the refresh's, checked then.
+            Some(near) => guards::check_response_at(&self.r, near.iter().copied(), rim_y, &sim.points, t, n)?,
+            None => guards::check_response(&self.r, rim_y, &sim.points, t, n)?,
+        }
         let st = if let Some(gen) = self.general.as_mut() {
             if let (Some(sp), Some(br)) = (&self.spin, gen.brush.as_mut()) {
                 br.set_spin(sp.omega);
