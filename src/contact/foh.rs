@@ -656,7 +656,7 @@ mod kernels {
     pub fn mat_re_dot(a: &SplitMat, yr: &[f64], yi: &[f64], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { mat_re_dot_avx2(a, yr, yi, out) };
         }
         mat_re_dot_body(a, yr, yi, out)
@@ -666,7 +666,7 @@ mod kernels {
     pub fn rows_re_dot(a: &SplitMat, rows: &[usize], yr: &[f64], yi: &[f64], out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { rows_re_dot_avx2(a, rows, yr, yi, out) };
         }
         rows_re_dot_body(a, rows, yr, yi, out)
@@ -676,7 +676,7 @@ mod kernels {
     pub fn advance(er: &[f64], ei: &[f64], w: &SplitMat, f: &[f64], yr: &mut [f64], yi: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2_fma() {
-            // SAFETY: the CPU supports AVX2 (checked just above).
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
             return unsafe { advance_avx2(er, ei, w, f, yr, yi) };
         }
         advance_body(er, ei, w, f, yr, yi)

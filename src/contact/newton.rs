@@ -175,10 +175,10 @@ impl Newton {
             let mut four = self.loaded.chunks_exact(4);
             for q in four.by_ref() {
                 let (c0, c1, c2, c3) = (col(q[0]), col(q[1]), col(q[2]), col(q[3]));
-                let (f0, f1, f2, f3) = (f[q[0]], f[q[1]], f[q[2]], f[q[3]]);
+                // Negated, so that each term is one fused multiply-add `δ + c·(−f)`.
+                let (f0, f1, f2, f3) = (-f[q[0]], -f[q[1]], -f[q[2]], -f[q[3]]);
                 let m = delta.len();
                 let (c0, c1, c2, c3) = (&c0[..m], &c1[..m], &c2[..m], &c3[..m]);
-                let (f0, f1, f2, f3) = (-f0, -f1, -f2, -f3);
                 for i in 0..m {
                     delta[i] = c3[i].mul_add(f3, c2[i].mul_add(f2, c1[i].mul_add(f1, c0[i].mul_add(f0, delta[i]))));
                 }

@@ -122,55 +122,37 @@ impl Profile {
     /// rule over the breakpoints ([`Axis::for_each_break`]) is the oracle it is tested against.
     #[inline]
     pub fn mean_m(&self, a: f64, b: f64) -> f64 {
-        if let Axis::Uniform { first, step, n } = self.s {
-            return self.mean_uniform_m(a, b, first, step, n);
+        match self.s {
+            // The axis matched once (the contact step's query on a generated road).
+            Axis::Uniform { first, step, n } => self.mean_by(a, b, self.s.last(), |x| locate_uniform(x, first, step, n), |_| step),
+            _ => self.mean_by(a, b, self.s.last(), |x| self.s.locate(x), |i| self.s.cell_width(i)),
         }
-        let (lo, hi) = (self.s.first(), self.s.last());
+    }
+
+    /// [`Profile::mean_m`] with the axis's cell lookup and widths given (the same operations in
+    /// the same order on either axis, so the same bits), `hi` its last node.
+    #[inline(always)]
+    fn mean_by(&self, a: f64, b: f64, hi: f64, locate: impl Fn(f64) -> (usize, f64), width: impl Fn(usize) -> f64) -> f64 {
+        let lo = self.s.first();
         let (a, b) = (a.clamp(lo, hi), b.clamp(lo, hi));
-        if !(b > a) {
-            return self.height_m(a);
-        }
         let h = &self.height_m;
-        let (ia, fa) = self.s.locate(a);
-        let (ib, fb) = self.s.locate(b);
         let at = |i: usize, f: f64| h[i] + f * (h[i + 1] - h[i]);
+        let (ia, fa) = locate(a);
+        if !(b > a) {
+            // The height at a.
+            return at(ia, fa);
+        }
+        let (ib, fb) = locate(b);
         if ia == ib {
             return 0.5 * (at(ia, fa) + at(ib, fb));
         }
         // [a, node ia+1] and [node ib, b].
-        let mut sum = 0.5 * (at(ia, fa) + h[ia + 1]) * (1.0 - fa) * self.s.cell_width(ia) + 0.5 * (h[ib] + at(ib, fb)) * fb * self.s.cell_width(ib);
+        let mut sum = 0.5 * (at(ia, fa) + h[ia + 1]) * (1.0 - fa) * width(ia) + 0.5 * (h[ib] + at(ib, fb)) * fb * width(ib);
         if ib - ia > 64 {
             sum += self.cumulative_m2[ib] - self.cumulative_m2[ia + 1];
         } else {
             for i in ia + 1..ib {
-                sum += 0.5 * (h[i] + h[i + 1]) * self.s.cell_width(i);
-            }
-        }
-        sum / (b - a)
-    }
-
-    /// [`Profile::mean_m`] on a uniform axis, with its operations in its order (the same
-    /// bits) and the axis matched once: the contact step's query on a generated road.
-    #[inline(always)]
-    fn mean_uniform_m(&self, a: f64, b: f64, first: f64, step: f64, n: usize) -> f64 {
-        let last = first + step * (n - 1) as f64;
-        let (a, b) = (a.clamp(first, last), b.clamp(first, last));
-        let h = &self.height_m;
-        let at = |i: usize, f: f64| h[i] + f * (h[i + 1] - h[i]);
-        let (ia, fa) = locate_uniform(a, first, step, n);
-        if !(b > a) {
-            return at(ia, fa);
-        }
-        let (ib, fb) = locate_uniform(b, first, step, n);
-        if ia == ib {
-            return 0.5 * (at(ia, fa) + at(ib, fb));
-        }
-        let mut sum = 0.5 * (at(ia, fa) + h[ia + 1]) * (1.0 - fa) * step + 0.5 * (h[ib] + at(ib, fb)) * fb * step;
-        if ib - ia > 64 {
-            sum += self.cumulative_m2[ib] - self.cumulative_m2[ia + 1];
-        } else {
-            for i in ia + 1..ib {
-                sum += 0.5 * (h[i] + h[i + 1]) * step;
+                sum += 0.5 * (h[i] + h[i + 1]) * width(i);
             }
         }
         sum / (b - a)
